@@ -1,0 +1,65 @@
+"""walker: the simplest walking model (Garcia et al. 1998, beta -> 0) as fast, verified numerics."""
+
+import numpy as _np
+
+from .integrate import (
+    FALL_BACKWARD,
+    FALL_CAUSES,
+    FALL_CONTACT_AWAY,
+    FALL_HIP_GROUND,
+    FALL_INVALID,
+    FALL_NONE,
+    FALL_TIMEOUT,
+)
+from .model import (
+    energy_excess,
+    from_rotated,
+    jump,
+    rhs,
+    section_state,
+    stance_energy,
+    to_rotated,
+    wcu,
+)
+from .model import wcs as _wcs_scalar
+from .stride import (
+    DEFAULT_SETTINGS,
+    IntegratorSettings,
+    count_steps,
+    count_steps_serial,
+    heelstrike,
+    orbit,
+    stride,
+)
+
+
+def wcs(theta1, gamma):
+    """theta1' on W^cs cap T(H) (the exact separatrix ``-2 sin((theta1 - gamma)/2)``), array in/out."""
+    return -2.0 * _np.sin(0.5 * (_np.asarray(theta1, dtype=float) - float(gamma)))
+
+
+__all__ = [
+    "FALL_BACKWARD",
+    "FALL_CAUSES",
+    "FALL_CONTACT_AWAY",
+    "FALL_HIP_GROUND",
+    "FALL_INVALID",
+    "FALL_NONE",
+    "FALL_TIMEOUT",
+    "DEFAULT_SETTINGS",
+    "IntegratorSettings",
+    "count_steps",
+    "count_steps_serial",
+    "energy_excess",
+    "from_rotated",
+    "heelstrike",
+    "jump",
+    "orbit",
+    "rhs",
+    "section_state",
+    "stance_energy",
+    "stride",
+    "to_rotated",
+    "wcs",
+    "wcu",
+]

@@ -1,0 +1,363 @@
+"""Taylor-series integrator for one step of the walker, with exact heelstrike location.
+
+Why a Taylor method: the right-hand side needs only ``sin``/``cos`` of ``theta1 - gamma`` and of
+``theta2``; their Taylor coefficients follow from cheap recurrences (``S' = C x'``, ``C' = -S x'``),
+so one step of order N costs four transcendental calls and about ``3 N^2`` multiply-adds, and gives
+the solution on the whole step as a polynomial. The radius of convergence of the solution is about
+pi/2 everywhere (the separatrix solution ``4 atan(e^t) - pi`` has its poles at ``t = +-i pi/2``), even
+near the saddle, so steps stay large during slow passages.
+
+Event location works on that polynomial (the integrator's own interpolant): the heelstrike function
+``g = 2 theta1 - theta2`` and its derivative are scanned on sub-intervals no longer than ``dt_scan``;
+a sign change of ``g'`` inside a sub-interval triggers a search for the extremum, so a grazing
+contact (``g`` rising just above zero and falling back within a few hundredths) is never stepped
+over. Roots are refined with a safeguarded Newton iteration to machine precision.
+
+Coordinates inside the kernel: ``x = theta1 - gamma`` (so the saddle is at ``x = 0``), ``v = theta1'``,
+``y = theta2``, ``w = theta2'``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .model import section_state
+
+__all__ = [
+    "MAX_ORDER",
+    "DEFAULT_ORDER",
+    "DEFAULT_TOL",
+    "DEFAULT_H_MAX",
+    "DEFAULT_T_MAX",
+    "DEFAULT_DT_SCAN",
+    "FALL_NONE",
+    "FALL_BACKWARD",
+    "FALL_HIP_GROUND",
+    "FALL_CONTACT_AWAY",
+    "FALL_TIMEOUT",
+    "FALL_INVALID",
+    "FALL_CAUSES",
+    "new_workspace",
+    "taylor_coefficients",
+    "flow_step",
+    "falls_backward",
+    "integrate_step",
+]
+
+MAX_ORDER = 40
+DEFAULT_ORDER = 20
+DEFAULT_TOL = 1e-16
+DEFAULT_H_MAX = 1.0
+DEFAULT_T_MAX = 60.0
+DEFAULT_DT_SCAN = 0.05
+_H_MIN = 1e-3
+# Reassociation lets LLVM vectorize the Cauchy-product reductions; no flag that assumes finite
+# values (NaN and inf must propagate to the checks).
+_FM = {"reassoc", "contract", "nsz", "arcp"}
+
+# Why each step ended. 0 means a heelstrike (a step was taken).
+FALL_NONE = 0
+FALL_BACKWARD = 1  # stance energy below the saddle's on the far side: decided at t = 0
+FALL_HIP_GROUND = 2  # theta1 reached -pi/2 and the swing foot never touched the slope (theta1 < 0)
+FALL_CONTACT_AWAY = 3  # theta1 reached -pi/2; the swing foot touched the slope only moving away
+FALL_TIMEOUT = 4  # no admissible heelstrike before t_max (slow passage near the saddle)
+FALL_INVALID = 5  # start is not a post-impact state (theta1 <= 0 or non-finite)
+
+FALL_CAUSES = {
+    FALL_NONE: "stepped: admissible heelstrike (2th1-th2=0, th1<0, 2th1'-th2'<0)",
+    FALL_BACKWARD: "fell backward: stance energy below the saddle's on its far side (t=0)",
+    FALL_HIP_GROUND: "fell forward: hip hit the ground (th1=-pi/2), swing foot never touched",
+    FALL_CONTACT_AWAY: "fell forward: swing foot touched the slope only moving away (2th1'-th2'>=0)",
+    FALL_TIMEOUT: "no admissible heelstrike before t_max",
+    FALL_INVALID: "not a post-impact state (th1<=0 or non-finite)",
+}
+
+# Rows of the workspace.
+_X, _Y, _S, _C, _SY, _CY, _V, _R, _G = range(9)
+
+
+def new_workspace():
+    """Scratch array for :func:`integrate_step` (one per thread)."""
+    return np.zeros((9, MAX_ORDER + 1))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _poly(c, n, tau):
+    acc = c[n]
+    for k in range(n - 1, -1, -1):
+        acc = acc * tau + c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _dpoly(c, n, tau):
+    acc = n * c[n]
+    for k in range(n - 1, 0, -1):
+        acc = acc * tau + k * c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True, fastmath=_FM)
+def taylor_coefficients(x, v, y, w, order, ws):
+    """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients (up to ``order``) of
+    ``x(t) = theta1 - gamma`` and ``y(t) = theta2`` about the current state."""
+    X = ws[_X]
+    Y = ws[_Y]
+    S = ws[_S]
+    C = ws[_C]
+    SY = ws[_SY]
+    CY = ws[_CY]
+    V = ws[_V]
+    R = ws[_R]
+    X[0] = x
+    X[1] = v
+    Y[0] = y
+    Y[1] = w
+    V[0] = v
+    S[0] = math.sin(x)
+    C[0] = math.cos(x)
+    SY[0] = math.sin(y)
+    CY[0] = math.cos(y)
+    for k in range(order - 1):
+        if k > 0:
+            s = 0.0
+            c = 0.0
+            sy = 0.0
+            cy = 0.0
+            for j in range(1, k + 1):
+                jx = j * X[j]
+                jy = j * Y[j]
+                s += jx * C[k - j]
+                c += jx * S[k - j]
+                sy += jy * CY[k - j]
+                cy += jy * SY[k - j]
+            S[k] = s / k
+            C[k] = -c / k
+            SY[k] = sy / k
+            CY[k] = -cy / k
+        # P = (x')^2 by a symmetric Cauchy product; R = P - cos(x); Q = R * sin(y)
+        p = 0.0
+        for j in range((k + 1) // 2):
+            p += V[j] * V[k - j]
+        p *= 2.0
+        if k % 2 == 0:
+            p += V[k // 2] * V[k // 2]
+        R[k] = p - C[k]
+        q = 0.0
+        for j in range(k + 1):
+            q += R[j] * SY[k - j]
+        inv = 1.0 / ((k + 1) * (k + 2))
+        X[k + 2] = S[k] * inv
+        Y[k + 2] = (S[k] + q) * inv
+        V[k + 1] = (k + 2) * X[k + 2]
+
+
+@njit(cache=True, nogil=True)
+def _step_size(ws, order, tol, h_max):
+    # Jorba & Zou (2005): the last two coefficients bound the local truncation error.
+    X = ws[_X]
+    Y = ws[_Y]
+    a1 = max(abs(X[order - 1]), abs(Y[order - 1]))
+    a2 = max(abs(X[order]), abs(Y[order]))
+    h = h_max
+    if a1 > 0.0:
+        h = min(h, (tol / a1) ** (1.0 / (order - 1)))
+    if a2 > 0.0:
+        h = min(h, (tol / a2) ** (1.0 / order))
+    return max(h, _H_MIN)
+
+
+@njit(cache=True, nogil=True)
+def flow_step(x, v, y, w, order, h, ws):
+    """Advance the state by ``h`` with one Taylor step of the given order (coefficients must not be
+    stale: this computes them). Returns the new ``(x, v, y, w)``; used by the convergence tests."""
+    taylor_coefficients(x, v, y, w, order, ws)
+    X = ws[_X]
+    Y = ws[_Y]
+    return _poly(X, order, h), _dpoly(X, order, h), _poly(Y, order, h), _dpoly(Y, order, h)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _d2poly(c, n, tau):
+    acc = n * (n - 1) * c[n]
+    for k in range(n - 1, 1, -1):
+        acc = acc * tau + k * (k - 1) * c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _refine_root(c, n, lo, hi, flo):
+    """Root of the polynomial ``c`` in ``[lo, hi]`` (``c(lo) = flo`` and ``c(hi)`` differ in sign):
+    Newton from the secant estimate, kept inside the bracket, bisection when it leaves it."""
+    fhi = _poly(c, n, hi)
+    t = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+    for _ in range(50):
+        f = _poly(c, n, t)
+        if f == 0.0:
+            return t
+        if (f > 0.0) == (flo > 0.0):
+            lo = t
+            flo = f
+        else:
+            hi = t
+        df = _dpoly(c, n, t)
+        tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
+        if not (lo <= tn <= hi):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 2e-16 * max(1.0, abs(t)):
+            return tn
+        t = tn
+    return t
+
+
+@njit(cache=True, nogil=True)
+def _extremum(c, n, lo, hi, dlo):
+    """Zero of the derivative of the polynomial ``c`` in ``[lo, hi]`` (``c'(lo) = dlo`` and
+    ``c'(hi)`` differ in sign), by safeguarded Newton on ``c'``."""
+    t = 0.5 * (lo + hi)
+    for _ in range(50):
+        d = _dpoly(c, n, t)
+        if d == 0.0:
+            return t
+        if (d > 0.0) == (dlo > 0.0):
+            lo = t
+            dlo = d
+        else:
+            hi = t
+        d2 = _d2poly(c, n, t)
+        tn = t - d / d2 if d2 != 0.0 else 0.5 * (lo + hi)
+        if not (lo <= tn <= hi):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 1e-15 * max(1.0, abs(t)):
+            return tn
+        t = tn
+    return t
+
+
+@njit(cache=True, nogil=True)
+def falls_backward(theta1, dtheta1, gamma):
+    """True when the stance leg, started at ``(theta1, theta1')``, never passes the upright position
+    forward: it turns back before the saddle (E < 1 on the far side) or moves backward over it.
+
+    Decided exactly from the conserved stance energy, without integration. Points exactly on the
+    separatrix (E = 1) converge to the saddle and are not counted here (they time out)."""
+    x = theta1 - gamma
+    # sign(E - 1) = sign(|v| - 2 sin(|x|/2)) without cancellation
+    gap = abs(dtheta1) - 2.0 * math.sin(0.5 * abs(x))
+    if x > 0.0:
+        return dtheta1 >= 0.0 or gap < 0.0
+    return dtheta1 > 0.0 and gap > 0.0
+
+
+@njit(cache=True, nogil=True)
+def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
+    """Flow U from the point ``(theta1, theta1')`` of T(H) to the first admissible heelstrike.
+
+    Returns ``(theta1-, theta1'-, theta2-, theta2'-, t, cause)``: the pre-impact state on H and the
+    time of the heelstrike, with ``cause == FALL_NONE``; or, if the walker falls first, the state
+    where the fall was decided (NaN for the t = 0 decisions), the time of the fall, and its cause code.
+    """
+    nan = np.nan
+    if not (math.isfinite(theta1) and math.isfinite(dtheta1)) or theta1 <= 0.0:
+        return nan, nan, nan, nan, 0.0, FALL_INVALID
+    if falls_backward(theta1, dtheta1, gamma):
+        return nan, nan, nan, nan, 0.0, FALL_BACKWARD
+    th1, v, y, w = section_state(theta1, dtheta1)
+    x = th1 - gamma
+    X = ws[_X]
+    Y = ws[_Y]
+    G = ws[_G]
+    half_pi = 0.5 * math.pi
+    touched = False
+    t = 0.0
+    n = order
+    while True:
+        taylor_coefficients(x, v, y, w, n, ws)
+        h = _step_size(ws, n, tol, h_max)
+        last = False
+        if t + h >= t_max:
+            h = t_max - t
+            last = True
+        th_end = _poly(X, n, h) + gamma
+        if th_end < 0.0:
+            # theta1 decreases monotonically once it is below gamma with theta1' < 0, so the
+            # admissible part of the step is [a, b]: from theta1 = 0 (or the step start) onwards.
+            th_start = x + gamma
+            a = 0.0
+            X[0] += gamma
+            if th_start >= 0.0:
+                a = _refine_root(X, n, 0.0, h, th_start)
+            b = h
+            hip = th_end <= -half_pi
+            if hip:
+                X[0] += half_pi
+                b = _refine_root(X, n, a, h, th_start + half_pi)
+                X[0] -= half_pi
+            X[0] -= gamma
+            for k in range(n + 1):
+                G[k] = 2.0 * X[k] - Y[k]
+            G[0] += 2.0 * gamma
+            m = int(math.ceil((b - a) / dt_scan))
+            if m < 1:
+                m = 1
+            ta = a
+            ga = _poly(G, n, ta)
+            dga = _dpoly(G, n, ta)
+            root = -1.0
+            for i in range(1, m + 1):
+                tb = a + (b - a) * i / m
+                gb = _poly(G, n, tb)
+                dgb = _dpoly(G, n, tb)
+                if ga > 0.0 and gb <= 0.0:
+                    root = _refine_root(G, n, ta, tb, ga)
+                    break
+                if ga <= 0.0 and gb > 0.0:
+                    touched = True
+                elif dga * dgb < 0.0:
+                    te = _extremum(G, n, ta, tb, dga)
+                    ge = _poly(G, n, te)
+                    if ga > 0.0 and ge <= 0.0:
+                        root = _refine_root(G, n, ta, te, ga)
+                        break
+                    if ga <= 0.0 and ge > 0.0:
+                        touched = True
+                        root = _refine_root(G, n, te, tb, ge)
+                        break
+                ta = tb
+                ga = gb
+                dga = dgb
+            if root >= 0.0:
+                th1m = _poly(X, n, root) + gamma
+                return (
+                    th1m,
+                    _dpoly(X, n, root),
+                    _poly(Y, n, root),
+                    _dpoly(Y, n, root),
+                    t + root,
+                    FALL_NONE,
+                )
+            if hip:
+                cause = FALL_CONTACT_AWAY if touched else FALL_HIP_GROUND
+                return (
+                    _poly(X, n, b) + gamma,
+                    _dpoly(X, n, b),
+                    _poly(Y, n, b),
+                    _dpoly(Y, n, b),
+                    t + b,
+                    cause,
+                )
+        xn = _poly(X, n, h)
+        vn = _dpoly(X, n, h)
+        y = _poly(Y, n, h)
+        w = _dpoly(Y, n, h)
+        x = xn
+        v = vn
+        t += h
+        if last:
+            return x + gamma, v, y, w, t, FALL_TIMEOUT
+        if x > 0.0 and v > 0.0:
+            # Turned back on the far side: only reachable through rounding next to W^s.
+            return x + gamma, v, y, w, t, FALL_BACKWARD

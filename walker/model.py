@@ -1,0 +1,126 @@
+"""The simplest walking model (Garcia et al. 1998, beta = m/M -> 0).
+
+State order everywhere: ``(theta1, dtheta1, theta2, dtheta2)``; angles in radians, time in units of
+sqrt(l/g). ``theta1`` is the stance-leg angle from the slope normal, ``theta2`` the angle between the
+legs, ``gamma`` the slope angle.
+
+Equations of motion (paper eqs. 1-2, solved for the accelerations)::
+
+    theta1'' = sin(theta1 - gamma)
+    theta2'' = sin(theta1 - gamma) + theta1'^2 sin(theta2) - cos(theta1 - gamma) sin(theta2)
+
+Heelstrike section H (eqs. 3-5): ``2 theta1 - theta2 = 0``, ``theta1 < 0``, ``2 theta1' - theta2' < 0``.
+Jump T (eq. 6): ``(theta1, theta1', ., .) -> (-theta1, c theta1', -2 theta1, c (1 - c) theta1')`` with
+``c = cos(2 theta1)``. A point of T(H) is fixed by ``(theta1, theta1')``: ``theta2 = 2 theta1`` and
+``theta2' = (1 - cos(2 theta1)) theta1'``.
+
+The stance equation is an inverted pendulum with energy ``E = theta1'^2/2 + cos(theta1 - gamma)``,
+conserved during a step; the upright saddle ``(gamma, 0)`` has ``E = 1`` and its stable manifold
+(the separatrix W^s, so W^cs = W^s x R^2) is exactly ``theta1' = -2 sin((theta1 - gamma)/2)``.
+
+All functions here are numba-compiled scalar functions usable from other kernels and from Python.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "rhs",
+    "jump",
+    "section_state",
+    "stance_energy",
+    "energy_excess",
+    "wcs",
+    "wcu",
+    "contact_gap",
+    "contact_rate",
+    "to_rotated",
+    "from_rotated",
+]
+
+
+@njit(cache=True, nogil=True)
+def rhs(theta1, dtheta1, theta2, dtheta2, gamma):
+    """Time derivative of the state: returns ``(dtheta1, ddtheta1, dtheta2, ddtheta2)``."""
+    s = math.sin(theta1 - gamma)
+    c = math.cos(theta1 - gamma)
+    s2 = math.sin(theta2)
+    return dtheta1, s, dtheta2, s + (dtheta1 * dtheta1 - c) * s2
+
+
+@njit(cache=True, nogil=True)
+def jump(theta1, dtheta1):
+    """Jump map T at heelstrike (paper eq. 6).
+
+    Takes the pre-impact stance angle and rate ``(theta1-, theta1'-)`` (theta2 and theta2' do not
+    enter) and returns the post-impact state ``(theta1+, theta1'+, theta2+, theta2'+)`` on T(H).
+    """
+    c = math.cos(2.0 * theta1)
+    d1 = dtheta1 * c
+    return -theta1, d1, -2.0 * theta1, d1 * (1.0 - c)
+
+
+@njit(cache=True, nogil=True)
+def section_state(theta1, dtheta1):
+    """Full state of the point ``(theta1, theta1')`` of T(H): ``(theta1, theta1', 2 theta1, w)``
+    with ``w = (1 - cos 2 theta1) theta1'``."""
+    return theta1, dtheta1, 2.0 * theta1, (1.0 - math.cos(2.0 * theta1)) * dtheta1
+
+
+@njit(cache=True, nogil=True)
+def stance_energy(theta1, dtheta1, gamma):
+    """Stance-leg energy ``E = theta1'^2/2 + cos(theta1 - gamma)`` (dimensionless, saddle: 1)."""
+    return 0.5 * dtheta1 * dtheta1 + math.cos(theta1 - gamma)
+
+
+@njit(cache=True, nogil=True)
+def energy_excess(theta1, dtheta1, gamma):
+    """``E - 1`` computed without cancellation: ``theta1'^2/2 - 2 sin^2((theta1 - gamma)/2)``."""
+    s = math.sin(0.5 * (theta1 - gamma))
+    return 0.5 * dtheta1 * dtheta1 - 2.0 * s * s
+
+
+@njit(cache=True, nogil=True)
+def wcs(theta1, gamma):
+    """theta1' on the stable manifold of the saddle (W^cs cap T(H)): ``-2 sin((theta1 - gamma)/2)``.
+
+    Exact for ``|theta1 - gamma| < pi``; on T(H) (theta1 > gamma) it is the separatrix between
+    falling backward (below it, |theta1'| smaller) and passing over the upright position.
+    """
+    return -2.0 * math.sin(0.5 * (theta1 - gamma))
+
+
+@njit(cache=True, nogil=True)
+def wcu(theta1, gamma):
+    """theta1' on the unstable manifold of the saddle (W^cu): ``+2 sin((theta1 - gamma)/2)``."""
+    return 2.0 * math.sin(0.5 * (theta1 - gamma))
+
+
+@njit(cache=True, nogil=True)
+def contact_gap(theta1, theta2):
+    """Heelstrike function ``2 theta1 - theta2`` (zero on the contact surface)."""
+    return 2.0 * theta1 - theta2
+
+
+@njit(cache=True, nogil=True)
+def contact_rate(dtheta1, dtheta2):
+    """Rate of the heelstrike function ``2 theta1' - theta2'`` (negative for an admissible contact)."""
+    return 2.0 * dtheta1 - dtheta2
+
+
+def to_rotated(theta1, dtheta1):
+    """Rotated figure frame of the paper: returns ``(u, v) = (theta1 + theta1', theta1 - theta1')``."""
+    theta1 = np.asarray(theta1, dtype=float)
+    dtheta1 = np.asarray(dtheta1, dtype=float)
+    return theta1 + dtheta1, theta1 - dtheta1
+
+
+def from_rotated(u, v):
+    """Inverse of :func:`to_rotated`: returns ``(theta1, theta1') = ((u + v)/2, (u - v)/2)``."""
+    u = np.asarray(u, dtype=float)
+    v = np.asarray(v, dtype=float)
+    return 0.5 * (u + v), 0.5 * (u - v)

@@ -1,0 +1,302 @@
+"""The stride map S = T o U on T(H) and step counting over whole grids.
+
+Scalar kernels (``nogil`` numba functions) plus array drivers with numpy broadcasting. Two drivers
+count steps: :func:`count_steps_serial` runs in the calling thread and releases the GIL (use it
+inside dask tasks, one level of parallelism: dask's threads), :func:`count_steps` uses numba
+``prange`` across cores (use it directly, or with dask's synchronous scheduler) -- never both.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from .integrate import (
+    DEFAULT_DT_SCAN,
+    DEFAULT_H_MAX,
+    DEFAULT_ORDER,
+    DEFAULT_T_MAX,
+    DEFAULT_TOL,
+    FALL_NONE,
+    MAX_ORDER,
+    integrate_step,
+)
+from .model import jump
+
+__all__ = [
+    "IntegratorSettings",
+    "DEFAULT_SETTINGS",
+    "stride",
+    "heelstrike",
+    "count_steps",
+    "count_steps_serial",
+    "orbit",
+]
+
+
+@dataclass(frozen=True)
+class IntegratorSettings:
+    """Accuracy knobs of the Taylor integrator.
+
+    ``order``: Taylor order (2..40); ``tol``: absolute bound on the last Taylor terms per step,
+    which sets the step size; ``h_max``: largest step (time units); ``t_max``: a step that has not
+    hit the ground by then is a fall (``FALL_TIMEOUT``); ``dt_scan``: longest sub-interval on which
+    the heelstrike function is scanned for sign changes and extrema.
+    """
+
+    order: int = DEFAULT_ORDER
+    tol: float = DEFAULT_TOL
+    h_max: float = DEFAULT_H_MAX
+    t_max: float = DEFAULT_T_MAX
+    dt_scan: float = DEFAULT_DT_SCAN
+
+    def __post_init__(self):
+        if not (isinstance(self.order, (int, np.integer)) and 2 <= self.order <= MAX_ORDER):
+            raise ValueError(f"integrator order must be an integer in [2, {MAX_ORDER}]")
+        for name in ("tol", "h_max", "t_max", "dt_scan"):
+            val = getattr(self, name)
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+                raise ValueError(f"integrator {name} must be a positive finite number, got {val!r}")
+
+    def args(self):
+        return (
+            int(self.order),
+            float(self.tol),
+            float(self.h_max),
+            float(self.t_max),
+            float(self.dt_scan),
+        )
+
+
+DEFAULT_SETTINGS = IntegratorSettings()
+
+
+def _settings(settings, t_max):
+    s = DEFAULT_SETTINGS if settings is None else settings
+    if t_max is not None:
+        s = IntegratorSettings(s.order, s.tol, s.h_max, float(t_max), s.dt_scan)
+    return s
+
+
+def _check_gamma(gamma):
+    g = float(gamma)
+    if not (math.isfinite(g) and 0.0 < g < 0.1):
+        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
+    return g
+
+
+def _check_points(theta1, dtheta1):
+    a, b = np.broadcast_arrays(np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float))
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+        raise ValueError("theta1 and dtheta1 must be finite (NaN or inf given)")
+    return a, b
+
+
+@njit(cache=True, nogil=True)
+def _stride_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
+    th1m, d1m, _, _, t, cause = integrate_step(
+        theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
+    )
+    if cause != FALL_NONE:
+        return np.nan, np.nan, t, cause
+    th1p, d1p, _, _ = jump(th1m, d1m)
+    return th1p, d1p, t, cause
+
+
+@njit(cache=True, nogil=True)
+def _stride_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out_th, out_dth, out_t, out_f):
+    ws = np.zeros((9, MAX_ORDER + 1))
+    for i in range(th.size):
+        a, b, t, f = _stride_one(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
+        out_th[i] = a
+        out_dth[i] = b
+        out_t[i] = t
+        out_f[i] = f
+
+
+@njit(cache=True, nogil=True)
+def _heelstrike_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out, out_t, out_f):
+    ws = np.zeros((9, MAX_ORDER + 1))
+    for i in range(th.size):
+        a, b, c, d, t, f = integrate_step(
+            th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws
+        )
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+        out[i, 3] = d
+        out_t[i] = t
+        out_f[i] = f
+
+
+def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None):
+    """One step of the Poincare map S = T o U on T(H).
+
+    **Arguments**: ``theta1``, ``dtheta1``: post-impact stance angle (rad) and rate (rad per unit
+    time sqrt(l/g)); arrays broadcast together, scalars accepted. ``gamma``: slope (rad, in (0, 0.1)).
+    ``t_max``: time limit for the step (overrides ``settings.t_max``).
+
+    **Returns** ``(theta1_next, dtheta1_next, step_time, fall)`` with the broadcast shape:
+    the next point of T(H) (NaN where the walker fell), the duration of the step (or the time at
+    which the fall was decided; 0 for decisions at t = 0), and the cause code (int8, 0 = stepped; see
+    ``walker.FALL_CAUSES``). Points with ``theta1 <= 0`` are not on T(H): ``fall == FALL_INVALID``.
+    Raises ``ValueError`` for non-finite inputs or ``gamma`` outside (0, 0.1).
+    """
+    gamma = _check_gamma(gamma)
+    a, b = _check_points(theta1, dtheta1)
+    s = _settings(settings, t_max)
+    shape = a.shape
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    o1, o2, ot = np.empty(fa.size), np.empty(fa.size), np.empty(fa.size)
+    of = np.empty(fa.size, dtype=np.int8)
+    _stride_many(fa, fb, gamma, *s.args(), o1, o2, ot, of)
+    res = (o1.reshape(shape), o2.reshape(shape), ot.reshape(shape), of.reshape(shape))
+    if shape == ():
+        return float(res[0]), float(res[1]), float(res[2]), int(res[3])
+    return res
+
+
+def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
+    """The flow U from T(H) to H: the pre-impact state of the first admissible heelstrike.
+
+    **Returns** ``(state, step_time, fall)``: ``state`` has shape ``(..., 4)`` in the order
+    ``(theta1-, theta1'-, theta2-, theta2'-)`` (where the walker fell: the state at which the fall
+    was decided, NaN for decisions at t = 0), ``step_time`` and ``fall`` as in :func:`stride`.
+    """
+    gamma = _check_gamma(gamma)
+    a, b = _check_points(theta1, dtheta1)
+    s = _settings(settings, t_max)
+    shape = a.shape
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    out = np.empty((fa.size, 4))
+    ot = np.empty(fa.size)
+    of = np.empty(fa.size, dtype=np.int8)
+    _heelstrike_many(fa, fb, gamma, *s.args(), out, ot, of)
+    return out.reshape(shape + (4,)), ot.reshape(shape), of.reshape(shape)
+
+
+@njit(cache=True, nogil=True)
+def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws):
+    steps = 0
+    cause = FALL_NONE
+    while steps < n_max:
+        a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
+        if f != FALL_NONE:
+            cause = f
+            break
+        th = a
+        dth = b
+        steps += 1
+    return steps, th, dth, cause
+
+
+@njit(cache=True, nogil=True)
+def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f):
+    ws = np.zeros((9, MAX_ORDER + 1))
+    for i in range(th.size):
+        s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws)
+        o_s[i] = s
+        o_th[i] = a
+        o_dth[i] = b
+        o_f[i] = f
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def _count_parallel(
+    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks
+):
+    # Points of the basin cost n_max strides and cluster in space: interleave the points over many
+    # blocks so that every thread gets a fair share of them.
+    n = th.size
+    for blk in prange(nblocks):
+        ws = np.zeros((9, MAX_ORDER + 1))
+        for i in range(blk, n, nblocks):
+            s, a, b, f = _count_one(
+                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws
+            )
+            o_s[i] = s
+            o_th[i] = a
+            o_dth[i] = b
+            o_f[i] = f
+
+
+def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel):
+    gamma = _check_gamma(gamma)
+    if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767):
+        raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
+    a, b = _check_points(theta1, dtheta1)
+    s = _settings(settings, t_max)
+    shape = a.shape
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    o_s = np.empty(fa.size, dtype=np.int16)
+    o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
+    o_f = np.empty(fa.size, dtype=np.int8)
+    if parallel:
+        import numba
+
+        nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
+        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), o_s, o_th, o_dth, o_f, nblocks)
+    else:
+        _count_serial(fa, fb, gamma, int(n_max), *s.args(), o_s, o_th, o_dth, o_f)
+    res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
+    if shape == ():
+        return int(res[0]), float(res[1]), float(res[2]), int(res[3])
+    return res
+
+
+def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True):
+    """Steps taken from each point of T(H) before falling, capped at ``n_max``.
+
+    **Arguments** as :func:`stride`; ``n_max``: cap (1..32767); ``parallel``: numba threads over
+    points (``numba.set_num_threads`` controls how many) -- pass ``False`` inside an already parallel
+    context (dask threads).
+
+    **Returns** ``(steps, theta1_end, dtheta1_end, fall)``: ``steps`` (int16, 0..n_max; the point
+    is in D when >= 1 and in S^-n(D) when >= n + 1); the last point of T(H) reached (where the
+    failing step started, or the point after ``n_max`` steps), and the cause of the fall (int8; 0
+    where the walker was still walking after ``n_max`` steps).
+    """
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel)
+
+
+def count_steps_serial(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None):
+    """:func:`count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False)
+
+
+@njit(cache=True, nogil=True)
+def _orbit(th, dth, gamma, n, order, tol, h_max, t_max, dt_scan, out, out_t):
+    ws = np.zeros((9, MAX_ORDER + 1))
+    out[0, 0] = th
+    out[0, 1] = dth
+    for k in range(n):
+        a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
+        out_t[k] = t
+        if f != FALL_NONE:
+            return k, f
+        th = a
+        dth = b
+        out[k + 1, 0] = th
+        out[k + 1, 1] = dth
+    return n, FALL_NONE
+
+
+def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
+    """Iterate S ``n`` times from one point.
+
+    **Returns** ``(points, step_times, fall)``: ``points`` of shape ``(k + 1, 2)`` with
+    ``(theta1, theta1')`` on T(H) for the ``k <= n`` steps taken, their durations (length ``k``),
+    and the cause code of the fall that stopped it (0 if all ``n`` steps were taken).
+    """
+    gamma = _check_gamma(gamma)
+    th, dth = _check_points(theta1, dtheta1)
+    if th.shape != ():
+        raise ValueError("orbit takes a single starting point")
+    s = _settings(settings, t_max)
+    out = np.full((n + 1, 2), np.nan)
+    out_t = np.full(n, np.nan)
+    k, f = _orbit(float(th), float(dth), gamma, int(n), *s.args(), out, out_t)
+    return out[: k + 1], out_t[:k], int(f)
