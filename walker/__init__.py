@@ -21,7 +21,6 @@ from .model import (
     to_rotated,
     wcu,
 )
-from .model import wcs as _wcs_scalar
 from .stride import (
     DEFAULT_SETTINGS,
     IntegratorSettings,

@@ -97,9 +97,7 @@ def _check_points(theta1, dtheta1):
 
 @njit(cache=True, nogil=True)
 def _stride_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
-    th1m, d1m, _, _, t, cause = integrate_step(
-        theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
-    )
+    th1m, d1m, _, _, t, cause = integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws)
     if cause != FALL_NONE:
         return np.nan, np.nan, t, cause
     th1p, d1p, _, _ = jump(th1m, d1m)
@@ -121,9 +119,7 @@ def _stride_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out_th, out_
 def _heelstrike_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out, out_t, out_f):
     ws = np.zeros((9, MAX_ORDER + 1))
     for i in range(th.size):
-        a, b, c, d, t, f = integrate_step(
-            th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws
-        )
+        a, b, c, d, t, f = integrate_step(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c
@@ -205,18 +201,14 @@ def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s,
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def _count_parallel(
-    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks
-):
+def _count_parallel(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks):
     # Points of the basin cost n_max strides and cluster in space: interleave the points over many
     # blocks so that every thread gets a fair share of them.
     n = th.size
     for blk in prange(nblocks):
         ws = np.zeros((9, MAX_ORDER + 1))
         for i in range(blk, n, nblocks):
-            s, a, b, f = _count_one(
-                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws
-            )
+            s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws)
             o_s[i] = s
             o_th[i] = a
             o_dth[i] = b
