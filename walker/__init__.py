@@ -24,6 +24,7 @@ from .model import (
 from .stride import (
     DEFAULT_SETTINGS,
     IntegratorSettings,
+    capture_radius,
     count_steps,
     count_steps_serial,
     heelstrike,
@@ -47,6 +48,7 @@ __all__ = [
     "FALL_TIMEOUT",
     "DEFAULT_SETTINGS",
     "IntegratorSettings",
+    "capture_radius",
     "count_steps",
     "count_steps_serial",
     "energy_excess",

@@ -34,6 +34,7 @@ __all__ = [
     "count_steps",
     "count_steps_serial",
     "orbit",
+    "capture_radius",
 ]
 
 
@@ -175,9 +176,13 @@ def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
 
 
 @njit(cache=True, nogil=True)
-def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws):
+def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2):
+    # cap: points of a stable periodic orbit (period p = cap.shape[0], may be 0); an orbit that
+    # comes within sqrt(cap_r2) of one of them is inside the orbit's basin and is counted as walking
+    # n_max steps, its end state being the orbit point it would be at after n_max steps.
     steps = 0
     cause = FALL_NONE
+    p = cap.shape[0]
     while steps < n_max:
         a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
         if f != FALL_NONE:
@@ -186,14 +191,24 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws):
         th = a
         dth = b
         steps += 1
+        for j in range(p):
+            d0 = th - cap[j, 0]
+            d1 = dth - cap[j, 1]
+            if d0 * d0 + d1 * d1 < cap_r2:
+                k = (j + n_max - steps) % p
+                return n_max, cap[k, 0], cap[k, 1], FALL_NONE
     return steps, th, dth, cause
 
 
 @njit(cache=True, nogil=True)
-def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f):
+def _count_serial(
+    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, cap_r2, o_s, o_th, o_dth, o_f
+):
     ws = np.zeros((9, MAX_ORDER + 1))
     for i in range(th.size):
-        s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws)
+        s, a, b, f = _count_one(
+            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
+        )
         o_s[i] = s
         o_th[i] = a
         o_dth[i] = b
@@ -201,22 +216,38 @@ def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s,
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def _count_parallel(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks):
+def _count_parallel(
+    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, cap_r2, o_s, o_th, o_dth, o_f, nblocks
+):
     # Points of the basin cost n_max strides and cluster in space: interleave the points over many
     # blocks so that every thread gets a fair share of them.
     n = th.size
     for blk in prange(nblocks):
         ws = np.zeros((9, MAX_ORDER + 1))
         for i in range(blk, n, nblocks):
-            s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws)
+            s, a, b, f = _count_one(
+                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
+            )
             o_s[i] = s
             o_th[i] = a
             o_dth[i] = b
             o_f[i] = f
 
 
-def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel):
+def _capture_args(capture):
+    if capture is None:
+        return np.zeros((0, 2)), 0.0
+    points, radius = capture
+    pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
+    r = float(radius)
+    if not (np.all(np.isfinite(pts)) and math.isfinite(r) and r >= 0.0):
+        raise ValueError("capture must be (finite orbit points of shape (p, 2), radius >= 0)")
+    return pts, r * r
+
+
+def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None):
     gamma = _check_gamma(gamma)
+    cap, cap_r2 = _capture_args(capture)
     if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767):
         raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
     a, b = _check_points(theta1, dtheta1)
@@ -230,16 +261,16 @@ def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel):
         import numba
 
         nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), o_s, o_th, o_dth, o_f, nblocks)
+        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), cap, cap_r2, o_s, o_th, o_dth, o_f, nblocks)
     else:
-        _count_serial(fa, fb, gamma, int(n_max), *s.args(), o_s, o_th, o_dth, o_f)
+        _count_serial(fa, fb, gamma, int(n_max), *s.args(), cap, cap_r2, o_s, o_th, o_dth, o_f)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])
     return res
 
 
-def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True):
+def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True, capture=None):
     """Steps taken from each point of T(H) before falling, capped at ``n_max``.
 
     **Arguments** as :func:`stride`; ``n_max``: cap (1..32767); ``parallel``: numba threads over
@@ -250,13 +281,21 @@ def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, par
     is in D when >= 1 and in S^-n(D) when >= n + 1); the last point of T(H) reached (where the
     failing step started, or the point after ``n_max`` steps), and the cause of the fall (int8; 0
     where the walker was still walking after ``n_max`` steps).
+
+    ``capture=(orbit_points, radius)`` decides the basin early: ``orbit_points`` (shape (p, 2)) are
+    the points of a *stable* period-p orbit of S, and an orbit that comes within ``radius`` of one of
+    them (Euclidean, in (theta1, theta1')) is counted as walking ``n_max`` steps; its end state is
+    then the orbit point at the phase it would reach after ``n_max`` steps (within ``radius``). This
+    is exact for ``steps`` as long as the ball lies inside the orbit's basin (choose ``radius`` well
+    inside the region where S is contracting: see ``walker.capture_radius``); ``None`` (default) is
+    the paper's plain rule.
     """
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel)
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture)
 
 
-def count_steps_serial(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None):
+def count_steps_serial(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, capture=None):
     """:func:`count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False)
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False, capture)
 
 
 @njit(cache=True, nogil=True)
@@ -292,3 +331,26 @@ def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
     out_t = np.full(n, np.nan)
     k, f = _orbit(float(th), float(dth), gamma, int(n), *s.args(), out, out_t)
     return out[: k + 1], out_t[:k], int(f)
+
+
+def capture_radius(jacobian, scale=1e-6):
+    """Radius of the early-capture ball for a stable periodic orbit (see :func:`count_steps`).
+
+    **Arguments**: ``jacobian``: the 2x2 Jacobian of S^p at an orbit point; ``scale``: the
+    distance (in (theta1, theta1')) below which S^p is taken as linear -- its quadratic remainder is
+    of order ``scale^2``, far below the contraction it must not undo.
+
+    **Returns** ``scale * (1 - rho) / kappa`` with ``rho`` the spectral radius and ``kappa`` the
+    condition number of the eigenvector matrix (the transient growth of a non-normal linear map), so
+    that an orbit entering the ball stays within ``scale`` of the orbit and converges; 0 when the
+    orbit is not stable (no capture).
+    """
+    J = np.asarray(jacobian, dtype=float).reshape(2, 2)
+    lam, vec = np.linalg.eig(J)
+    rho = float(np.max(np.abs(lam)))
+    if not (np.isfinite(rho) and rho < 1.0):
+        return 0.0
+    kappa = float(np.linalg.cond(vec))
+    if not np.isfinite(kappa):
+        return 0.0
+    return float(scale) * (1.0 - rho) / kappa
