@@ -2,6 +2,25 @@
 
 import numpy as _np
 
+from . import linearized, metrics
+from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
+from .bifurcation import (
+    AttractorSweep,
+    Crisis,
+    EscapePaths,
+    LifetimeFit,
+    attractor_survives,
+    bisect_crisis,
+    escape_paths,
+    escape_times,
+    fit_lifetime_exponent,
+    follow_attractor,
+    locate_crisis,
+    logistic_step,
+    survives_all,
+    transient_lifetimes,
+    walker_step,
+)
 from .integrate import (
     FALL_BACKWARD,
     FALL_CAUSES,
@@ -21,6 +40,20 @@ from .model import (
     to_rotated,
     wcu,
 )
+from .orbits import (
+    Cascade,
+    OrbitBranch,
+    PeriodDoubling,
+    PeriodicOrbit,
+    continue_orbits,
+    flip_function,
+    iterate_map,
+    map_jacobian,
+    period_doubling,
+    period_doubling_cascade,
+    periodic_orbit,
+    short_period_orbit,
+)
 from .stride import (
     DEFAULT_SETTINGS,
     IntegratorSettings,
@@ -39,6 +72,8 @@ def wcs(theta1, gamma):
 
 
 __all__ = [
+    "linearized",
+    "metrics",
     "FALL_BACKWARD",
     "FALL_CAUSES",
     "FALL_CONTACT_AWAY",
@@ -63,4 +98,36 @@ __all__ = [
     "to_rotated",
     "wcs",
     "wcu",
+    "Attractor",
+    "attractor",
+    "detect_period",
+    "lyapunov_exponent",
+    "perturbed_starts",
+    "AttractorSweep",
+    "Crisis",
+    "EscapePaths",
+    "LifetimeFit",
+    "attractor_survives",
+    "bisect_crisis",
+    "escape_paths",
+    "escape_times",
+    "fit_lifetime_exponent",
+    "follow_attractor",
+    "locate_crisis",
+    "logistic_step",
+    "survives_all",
+    "transient_lifetimes",
+    "walker_step",
+    "Cascade",
+    "OrbitBranch",
+    "PeriodDoubling",
+    "PeriodicOrbit",
+    "continue_orbits",
+    "flip_function",
+    "iterate_map",
+    "map_jacobian",
+    "period_doubling",
+    "period_doubling_cascade",
+    "periodic_orbit",
+    "short_period_orbit",
 ]

@@ -1,0 +1,132 @@
+"""Periodic orbits of S: the gamma = 0.009 gaits against Garcia et al. and an independent integrator,
+the finite-difference Jacobian, continuation, and the first flip of the long gait."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from walker.model import jump, rhs, section_state
+from walker.orbits import (
+    continue_orbits,
+    flip_function,
+    map_jacobian,
+    period_doubling,
+    periodic_orbit,
+    short_period_orbit,
+)
+
+GAMMA = 0.009
+# Garcia et al. (1998), long-period gait at gamma = 0.009 (their digits carry an error ~1e-10).
+GARCIA_LONG = np.array([0.20031090049483, -0.19983247291764])
+
+
+def scipy_stride(theta1, dtheta1, gamma):
+    """S by DOP853 (rtol = atol = 1e-12, max_step 0.01): first heelstrike with theta1 < 0, then T."""
+
+    def f(t, y):
+        return rhs(y[0], y[1], y[2], y[3], gamma)
+
+    def contact(t, y):
+        return 2.0 * y[0] - y[2]
+
+    contact.direction = -1
+    y0 = np.array(section_state(theta1, dtheta1))
+    sol = solve_ivp(f, (0.0, 8.0), y0, method="DOP853", rtol=1e-12, atol=1e-12, max_step=0.01, events=contact)
+    for t, y in zip(sol.t_events[0], sol.y_events[0], strict=True):
+        if y[0] < 0.0:
+            th1, d1, _, _ = jump(y[0], y[1])
+            return np.array([th1, d1]), t
+    raise AssertionError("no heelstrike with theta1 < 0")
+
+
+@pytest.fixture(scope="module")
+def long_gait():
+    return periodic_orbit(GAMMA)
+
+
+def test_long_gait_matches_garcia(long_gait):
+    z = long_gait.points[0]
+    assert long_gait.period == 1
+    assert long_gait.residual < 1e-12
+    assert np.max(np.abs(z - GARCIA_LONG)) < 1e-9
+
+
+def test_long_gait_matches_independent_integrator(long_gait):
+    z = long_gait.points[0]
+    img, t = scipy_stride(z[0], z[1], GAMMA)
+    assert np.max(np.abs(img - z)) < 1e-10
+    assert abs(t - long_gait.step_times[0]) < 1e-9
+
+
+def test_long_gait_step_time_and_multipliers(long_gait):
+    assert abs(long_gait.step_times[0] - 3.88) < 0.01
+    m = long_gait.multipliers
+    assert abs(m[0].imag) > 0.1 and abs(m[0] - np.conj(m[1])) < 1e-12
+    assert np.all(np.abs(m) < 1.0) and long_gait.stable
+
+
+def test_jacobian_step_independence(long_gait):
+    z = long_gait.points[0]
+    base = np.linalg.eigvals(long_gait.jacobian)
+    for h in (2e-5, 5e-6):
+        jac = map_jacobian(z, GAMMA, h=h)
+        assert np.max(np.abs(jac - long_gait.jacobian)) < 1e-8
+        assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(jac)) - np.sort_complex(base))) < 1e-7
+
+
+def test_jacobian_matches_differences_of_scipy_map(long_gait):
+    # An independent Jacobian: the same Richardson scheme on the DOP853 map with h = 2e-4, whose
+    # truncation error (~1e-7, measured on S) and rounding (1e-12 / h) are both below 1e-6.
+    z = long_gait.points[0]
+
+    def central(h):
+        cols = [
+            (scipy_stride(*(z + h * e), GAMMA)[0] - scipy_stride(*(z - h * e), GAMMA)[0]) / (2 * h)
+            for e in np.eye(2)
+        ]
+        return np.array(cols).T
+
+    jac = (4.0 * central(1e-4) - central(2e-4)) / 3.0
+    assert np.max(np.abs(jac - long_gait.jacobian)) < 1e-6
+
+
+def test_short_period_gait(long_gait):
+    orb = short_period_orbit(GAMMA)
+    assert orb.residual < 1e-12
+    assert np.max(np.abs(orb.points[0] - [0.1939, -0.2039])) < 1e-3
+    assert not orb.stable and np.max(np.abs(orb.multipliers)) > 1.0
+    assert orb.step_times[0] < long_gait.step_times[0]
+
+
+def test_newton_failure_raises():
+    with pytest.raises(ValueError, match="fell|converge"):
+        periodic_orbit(GAMMA, guess=[0.6, -0.1])
+
+
+def test_continuation_is_smooth_and_loses_stability():
+    gammas = np.linspace(0.012, 0.0165, 10)
+    br = continue_orbits(gammas)
+    assert br.converged.all()
+    assert np.max(br.residual) < 1e-12
+    assert br.stable[0] and not br.stable[-1]
+    # The branch is smooth: second differences of theta1 are small against first differences.
+    th = br.points[:, 0, 0]
+    assert np.max(np.abs(np.diff(th, 2))) < 0.1 * np.max(np.abs(np.diff(th)))
+
+
+def test_first_flip_near_0_0151():
+    pd = period_doubling(0.0145, 0.0155, 1)
+    assert 0.0150 < pd.gamma < 0.0152
+    m = pd.orbit.multipliers
+    assert np.min(np.abs(m + 1.0)) < 1e-8
+    assert abs(flip_function(pd.orbit)) < 1e-8
+    v = pd.flip_vector
+    assert np.allclose(pd.orbit.jacobian @ v, -v, atol=1e-7)
+
+
+def test_period_two_without_guess_is_a_true_period_two():
+    orb = periodic_orbit(0.016, 2)
+    assert orb.residual < 1e-12 and orb.stable
+    assert math.dist(orb.points[0], orb.points[1]) > 1e-4

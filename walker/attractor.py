@@ -1,0 +1,160 @@
+"""The attractor of S at one slope: samples, period, largest Lyapunov exponent.
+
+Coordinates: points of T(H) as ``(theta1, theta1')`` (rad, rad per sqrt(l/g)); step times in
+sqrt(l/g); Lyapunov exponents per step (natural log).
+
+**Period detection**: the smallest ``p <= max_period`` with ``|z_{k+p} - z_k|_inf <= period_tol``
+(default 1e-9 rad) for every ``k`` among the last ``max(2 p, 32)`` samples (``n_samples`` must leave
+room for that). A detected orbit is then refined by Newton on ``S^p``.
+
+**Lyapunov exponent**: tangent-map method. At every sample ``z_k`` the Jacobian ``J_k`` of S comes
+from central differences with step ``LYAP_FD_STEP`` (1e-6; the error, ~1e-10, is far below what a
+finite average resolves); a tangent vector is pushed through ``J_k`` and renormalized every step, and
+the exponent is the mean of ``log |J_k v_k|``. All ``4 n_samples`` perturbed points go through S in
+one vectorized call.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .orbits import PeriodicOrbit, periodic_orbit
+from .stride import orbit, stride
+
+__all__ = [
+    "Attractor",
+    "attractor",
+    "detect_period",
+    "lyapunov_exponent",
+    "perturbed_starts",
+    "LYAP_FD_STEP",
+    "PERIOD_TOL",
+]
+
+LYAP_FD_STEP = 1e-6
+PERIOD_TOL = 1e-9
+_START_NOISE = 1e-6
+
+
+@dataclass(frozen=True)
+class Attractor:
+    """Samples of the attractor of S at slope ``gamma``.
+
+    ``points``: ``(n, 2)`` samples ``(theta1, theta1')`` after the transient (fewer rows, or the
+    transient's points, when the walker fell); ``step_times``: ``(n,)`` duration of the step from each
+    sample; ``period``: 0 when no period up to ``max_period`` was detected; ``lyapunov``: largest
+    Lyapunov exponent per step (NaN if it fell); ``orbit``: the Newton-refined :class:`PeriodicOrbit`
+    when ``period > 0``, else None; ``fell``: the walker fell during transient or sampling.
+    """
+
+    gamma: float
+    points: np.ndarray
+    step_times: np.ndarray
+    period: int
+    lyapunov: float
+    orbit: PeriodicOrbit | None
+    fell: bool
+
+
+def detect_period(points, max_period=64, tol=PERIOD_TOL):
+    """Smallest period ``p <= max_period`` of the tail of ``points`` ``(n, 2)``; 0 when none.
+
+    Criterion: ``max |z_{k+p} - z_k| <= tol`` over the last ``max(2 p, 32)`` samples (module docstring).
+    """
+    z = np.asarray(points, dtype=float)
+    n = z.shape[0]
+    for p in range(1, max_period + 1):
+        w = max(2 * p, 32)
+        if n < w + p:
+            break
+        tail = z[n - w - p :]
+        if np.max(np.abs(tail[p:] - tail[:-p])) <= tol:
+            return p
+    return 0
+
+
+def lyapunov_exponent(points, gamma, *, h=LYAP_FD_STEP, settings=None):
+    """Largest Lyapunov exponent (per step) along the samples ``points`` ``(n, 2)`` of an orbit of S.
+
+    Tangent-map method with renormalization (module docstring). Steps whose finite-difference points
+    fell are skipped. Returns NaN for fewer than 2 usable steps.
+    """
+    z = np.asarray(points, dtype=float)
+    n = z.shape[0]
+    offsets = np.array([[h, 0.0], [-h, 0.0], [0.0, h], [0.0, -h]])
+    pts = (z[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
+    a, b, _, _ = stride(pts[:, 0], pts[:, 1], gamma, settings=settings)
+    img = np.stack([a, b], axis=-1).reshape(n, 4, 2)
+    jac = np.stack([(img[:, 0] - img[:, 1]), (img[:, 2] - img[:, 3])], axis=-1) / (2.0 * h)
+    v = np.array([1.0, 1.0]) / np.sqrt(2.0)
+    logs = []
+    for k in range(n):
+        if not np.all(np.isfinite(jac[k])):
+            continue
+        w = jac[k] @ v
+        norm = float(np.hypot(w[0], w[1]))
+        if norm == 0.0:
+            return -np.inf
+        logs.append(np.log(norm))
+        v = w / norm
+    if len(logs) < 2:
+        return float("nan")
+    # Drop the first tenth: the tangent vector needs a few steps to align with the unstable direction.
+    skip = len(logs) // 10
+    return float(np.mean(logs[skip:]))
+
+
+def _default_start(gamma, seed, settings):
+    rng = np.random.default_rng(seed)
+    base = periodic_orbit(gamma, 1, settings=settings).points[0]
+    return base + _START_NOISE * rng.standard_normal(2)
+
+
+def attractor(
+    gamma,
+    n_transient,
+    n_samples,
+    seed=None,
+    *,
+    start=None,
+    max_period=64,
+    settings=None,
+    period_tol=PERIOD_TOL,
+):
+    """Attractor of S at ``gamma`` reached from ``start``.
+
+    **Arguments**: ``n_transient`` steps are discarded, then ``n_samples`` points are kept.
+    ``start``: ``(theta1, theta1')``; None: the period-1 long gait at ``gamma`` (by continuation,
+    :func:`walker.orbits.periodic_orbit`) plus a perturbation of 1e-6 rad drawn from
+    ``numpy.random.default_rng(seed)``. ``max_period``, ``period_tol``: period detection.
+
+    **Returns** an :class:`Attractor`.
+    """
+    z0 = _default_start(gamma, seed, settings) if start is None else np.asarray(start, dtype=float)
+    pts, _, fall = orbit(z0[0], z0[1], gamma, int(n_transient), settings=settings)
+    if fall != 0:
+        return Attractor(float(gamma), pts, np.full(pts.shape[0], np.nan), 0, float("nan"), None, True)
+    pts, times, fall = orbit(pts[-1, 0], pts[-1, 1], gamma, int(n_samples), settings=settings)
+    k = times.size
+    samples, times = pts[:k], times[:k]
+    if fall != 0:
+        return Attractor(float(gamma), samples, times, 0, float("nan"), None, True)
+    period = detect_period(samples, max_period, period_tol)
+    orb = None
+    if period > 0:
+        orb = periodic_orbit(gamma, period, samples[-period], settings=settings)
+    lyap = lyapunov_exponent(samples, gamma, settings=settings)
+    return Attractor(float(gamma), samples, times, int(period), lyap, orb, False)
+
+
+def perturbed_starts(points, n, noise, seed=None):
+    """``n`` points taken evenly from ``points`` ``(m, 2)`` plus Gaussian noise of size ``noise`` (rad).
+
+    Returns an ``(n, 2)`` array; the noise comes from ``numpy.random.default_rng(seed)``.
+    """
+    z = np.asarray(points, dtype=float).reshape(-1, 2)
+    idx = np.linspace(0, z.shape[0] - 1, n).round().astype(int)
+    rng = np.random.default_rng(seed)
+    return z[idx] + noise * rng.standard_normal((n, 2))
