@@ -1,0 +1,34 @@
+"""Figures of the paper and beyond, drawn from stored results only (matplotlib, Agg; never computes).
+
+``FIGURES`` lists :class:`FigureSpec` objects: ``name`` (file stem), ``caption``, ``needs`` (a tuple of
+:class:`Need` ``(stage, gamma, grid)``) and ``draw(data) -> Figure`` where ``data`` maps each Need to an
+opened ``xarray.Dataset``. ``save(fig, outdir, name)`` writes PNG and PDF.
+
+Variables read, per store (beyond docs/DATA.md where it is silent):
+
+- ``steps`` (grids "section", "rotated", "fig07", "zoom_fig05a", "zoom_fig05b", "zoom_fig07"): 1-D
+  coords ``x``, ``y`` (cell centres, frame of attrs ``frame``), ``steps``, ``in_basin``, ``fall``;
+  attrs ``frame``, ``n_max``, ``gamma``, ``fall_codes`` (JSON ``{"code": "meaning"}``). A zoom store's
+  extent is the box drawn on the main panel; its own cells fill the magnified panel.
+- ``manifolds``: dim ``s`` with ``theta1``, ``dtheta1`` (analytic W^cs cap T(H)), ``u``, ``v``
+  (optional, else computed as theta1 +- dtheta1); Fig. 3: dims ``("branch", "p")`` with coord
+  ``branch`` in {"ws+", "ws-", "wu+", "wu-"} and ``branch_theta1``, ``branch_dtheta1`` (each branch
+  stored from the saddle outwards, NaN-padded); optional other stance orbits, dims ``("orbit", "p")``:
+  ``orbit_theta1``, ``orbit_dtheta1``; attrs ``gamma``.
+- ``attractor``: dim ``sample`` with ``theta1``, ``dtheta1``.
+- ``preimage`` (grid "preimage"): ``x`` = theta1-, ``y`` = theta1'-, ``in_preimage``.
+- ``linearized``: one dim (``c2`` or ``sample``) with ``C1``, ``C2``, ``delta``, ``phi``, ``K``,
+  ``theta1_start``, ``dtheta1_start``, ``d``, ``ratio``, ``theta1_h``, ``dtheta1_h``; attrs ``gamma``.
+- ``contact`` (per gamma): scalars (0-d variables or attrs) ``contact_theta1``, ``contact_dtheta1`` (the
+  attractor point closest to the complement of B), ``boundary_theta1``, ``boundary_dtheta1`` (the
+  nearest point outside B), ``min_distance``; optional dim ``sample`` with ``theta1``, ``dtheta1``,
+  ``distance``.
+- ``sweep`` (gamma=None, grid=None): see :mod:`pipeline.figures.crisis`.
+- ``metrics`` (per gamma, grid "rotated", gammas ``metrics.METRICS_GAMMAS``): see
+  :mod:`pipeline.figures.metrics`.
+"""
+
+from .base import FigureSpec, Need, save
+from .registry import FIGURES
+
+__all__ = ["FIGURES", "FigureSpec", "Need", "save"]

@@ -1,0 +1,109 @@
+"""Measures of D and B over gamma, from one ``metrics`` store per gamma (grid "rotated").
+
+Each store reads: scalars (0-d variables or attrs) ``area_D``, ``area_B`` (section coordinates,
+rad^2/time), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``,
+``f_prefactor`` (fit f = f_prefactor * eps ** alpha); dim ``eps`` with ``f_eps`` (fraction of
+eps-uncertain points); dim ``v`` (theta1 - theta1') with ``width_D``, ``width_B`` (widths along
+theta1 + theta1' of D and B at that v).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import colormaps
+
+from .base import FigureSpec, Need, new_figure, scalar
+
+METRICS_GAMMAS = (0.011, 0.016, 0.0178, 0.0187, 0.019, 0.01903)
+NEEDS = tuple(Need("metrics", g, "rotated") for g in METRICS_GAMMAS)
+
+
+def _stores(data):
+    """(gamma, dataset) pairs of the metrics stores, in increasing gamma."""
+    return sorted(((float(n.gamma), data[n]) for n in NEEDS if n in data), key=lambda t: t[0])
+
+
+def _colors(n):
+    cmap = colormaps["plasma"]
+    return [cmap(0.85 * i / max(n - 1, 1)) for i in range(n)]
+
+
+def areas_alpha(data):
+    """Areas of D and B (section coordinates) and the uncertainty exponent alpha versus gamma."""
+    st = _stores(data)
+    g = np.array([t[0] for t in st])
+    fig = new_figure(7.0, 6.0)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(g, [scalar(d, "area_D") for _, d in st], "o-", color="#e07070", label=r"area of $D$")
+    ax1.plot(g, [scalar(d, "area_B") for _, d in st], "s-", color="#9b0d0d", label=r"area of $B$")
+    ax1.set_yscale("log")
+    ax1.set_ylabel(r"area in $(\theta_1, \dot\theta_1)$")
+    ax1.legend(loc="best", fontsize=8)
+    alpha = np.array([scalar(d, "alpha") for _, d in st])
+    err = np.array([scalar(d, "alpha_stderr", 0.0) for _, d in st])
+    ax2.errorbar(g, alpha, yerr=np.nan_to_num(err), fmt="o-", color="k", capsize=3, label=r"$\alpha$")
+    ax2.set_xlabel(r"$\gamma$")
+    ax2.set_ylabel(r"uncertainty exponent $\alpha$")
+    ax2.legend(loc="best", fontsize=8)
+    return fig
+
+
+def uncertainty(data):
+    """f(eps), the fraction of eps-uncertain points of B, log-log per gamma with the fitted power law."""
+    st = _stores(data)
+    fig = new_figure(6.4, 4.8)
+    ax = fig.subplots()
+    for (g, d), c in zip(st, _colors(len(st)), strict=True):
+        eps = np.asarray(d["eps"].values, dtype=float)
+        f = np.asarray(d["f_eps"].values, dtype=float)
+        alpha, pref = scalar(d, "alpha"), scalar(d, "f_prefactor")
+        ax.plot(eps, f, "o", color=c, ms=4, label=rf"$\gamma={g:g}$, $\alpha={alpha:.3f}$")
+        if np.isfinite(alpha) and np.isfinite(pref):
+            ax.plot(eps, pref * eps**alpha, "-", color=c, lw=1)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\varepsilon$")
+    ax.set_ylabel(r"$f(\varepsilon)$ (fraction of uncertain points)")
+    ax.legend(loc="lower right", fontsize=7)
+    return fig
+
+
+def widths(data):
+    """Widths of D (solid) and B (dashed) along theta1 + theta1' versus theta1 - theta1', per gamma."""
+    st = _stores(data)
+    fig = new_figure(6.8, 4.8)
+    ax = fig.subplots()
+    for (g, d), c in zip(st, _colors(len(st)), strict=True):
+        v = np.asarray(d["v"].values, dtype=float)
+        ax.plot(v, d["width_D"].values, "-", color=c, lw=1.3, label=rf"$D$, $\gamma={g:g}$")
+        ax.plot(v, d["width_B"].values, "--", color=c, lw=1.0, label=rf"$B$, $\gamma={g:g}$")
+    ax.set_xlim(0.2, 1.0)
+    ax.set_xlabel(r"$\theta_1-\dot\theta_1$")
+    ax.set_ylabel(r"width along $\theta_1+\dot\theta_1$")
+    ax.legend(loc="upper left", fontsize=7, ncols=2)
+    return fig
+
+
+SPECS = [
+    FigureSpec(
+        name="metrics_areas_alpha",
+        caption="Areas of the domain D and the basin B in section coordinates (theta1, theta1'), and the "
+        "uncertainty exponent alpha of the boundary of B, versus gamma.",
+        needs=NEEDS,
+        draw=areas_alpha,
+    ),
+    FigureSpec(
+        name="metrics_uncertainty",
+        caption="Uncertainty fraction f(eps) of B (points whose fate changes within eps) versus eps, "
+        "log-log, per gamma, with the fitted power law f ~ eps^alpha.",
+        needs=NEEDS,
+        draw=uncertainty,
+    ),
+    FigureSpec(
+        name="metrics_widths",
+        caption="Widths of D (solid) and B (dashed) across the strip (along theta1 + theta1') versus "
+        "theta1 - theta1', per gamma.",
+        needs=NEEDS,
+        draw=widths,
+    ),
+]
