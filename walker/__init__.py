@@ -2,6 +2,10 @@
 
 import numpy as _np
 
+from ._cache_guard import invalidate_stale_kernels as _invalidate_stale_kernels
+
+_invalidate_stale_kernels()
+
 from . import linearized, metrics
 from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
 from .bifurcation import (

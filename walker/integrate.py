@@ -41,6 +41,7 @@ __all__ = [
     "FALL_INVALID",
     "FALL_CAUSES",
     "new_workspace",
+    "WS_COLS",
     "taylor_coefficients",
     "flow_step",
     "falls_backward",
@@ -79,9 +80,14 @@ FALL_CAUSES = {
 _X, _Y, _S, _C, _SY, _CY, _V, _R, _G = range(9)
 
 
+# Columns of the workspace: a method of order N keeps N + 2 coefficients of theta1 - gamma and theta2
+# (degree N + 1), so that the velocities, their derivatives, are of degree N.
+WS_COLS = MAX_ORDER + 2
+
+
 def new_workspace():
     """Scratch array for :func:`integrate_step` (one per thread)."""
-    return np.zeros((9, MAX_ORDER + 1))
+    return np.zeros((9, WS_COLS))
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -90,6 +96,17 @@ def _poly(c, n, tau):
     for k in range(n - 1, -1, -1):
         acc = acc * tau + c[k]
     return acc
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _poly2(c, n, tau):
+    # Value and derivative in one Horner pass.
+    p = c[n]
+    dp = 0.0
+    for k in range(n - 1, -1, -1):
+        dp = dp * tau + p
+        p = p * tau + c[k]
+    return p, dp
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -102,8 +119,9 @@ def _dpoly(c, n, tau):
 
 @njit(cache=True, nogil=True, fastmath=_FM)
 def taylor_coefficients(x, v, y, w, order, ws):
-    """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients (up to ``order``) of
-    ``x(t) = theta1 - gamma`` and ``y(t) = theta2`` about the current state."""
+    """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients, up to degree
+    ``order + 1``, of ``x(t) = theta1 - gamma`` and ``y(t) = theta2`` about the current state (so the
+    velocities ``x'``, ``y'`` are known to degree ``order``: a method of order ``order``)."""
     X = ws[_X]
     Y = ws[_Y]
     S = ws[_S]
@@ -121,7 +139,7 @@ def taylor_coefficients(x, v, y, w, order, ws):
     C[0] = math.cos(x)
     SY[0] = math.sin(y)
     CY[0] = math.cos(y)
-    for k in range(order - 1):
+    for k in range(order):
         if k > 0:
             s = 0.0
             c = 0.0
@@ -157,11 +175,11 @@ def taylor_coefficients(x, v, y, w, order, ws):
 
 @njit(cache=True, nogil=True)
 def _step_size(ws, order, tol, h_max):
-    # Jorba & Zou (2005): the last two coefficients bound the local truncation error.
+    # Jorba & Zou (2005): the last two terms of the velocity series bound the local truncation error.
     X = ws[_X]
     Y = ws[_Y]
-    a1 = max(abs(X[order - 1]), abs(Y[order - 1]))
-    a2 = max(abs(X[order]), abs(Y[order]))
+    a1 = order * max(abs(X[order]), abs(Y[order]))
+    a2 = (order + 1) * max(abs(X[order + 1]), abs(Y[order + 1]))
     h = h_max
     if a1 > 0.0:
         h = min(h, (tol / a1) ** (1.0 / (order - 1)))
@@ -177,7 +195,8 @@ def flow_step(x, v, y, w, order, h, ws):
     taylor_coefficients(x, v, y, w, order, ws)
     X = ws[_X]
     Y = ws[_Y]
-    return _poly(X, order, h), _dpoly(X, order, h), _poly(Y, order, h), _dpoly(Y, order, h)
+    n = order + 1
+    return _poly(X, n, h), _dpoly(X, n, h), _poly(Y, n, h), _dpoly(Y, n, h)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -273,10 +292,10 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
     half_pi = 0.5 * math.pi
     touched = False
     t = 0.0
-    n = order
+    n = order + 1  # degree of the position polynomials
     while True:
-        taylor_coefficients(x, v, y, w, n, ws)
-        h = _step_size(ws, n, tol, h_max)
+        taylor_coefficients(x, v, y, w, order, ws)
+        h = _step_size(ws, order, tol, h_max)
         last = False
         if t + h >= t_max:
             h = t_max - t
@@ -304,13 +323,11 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
             if m < 1:
                 m = 1
             ta = a
-            ga = _poly(G, n, ta)
-            dga = _dpoly(G, n, ta)
+            ga, dga = _poly2(G, n, ta)
             root = -1.0
             for i in range(1, m + 1):
                 tb = a + (b - a) * i / m
-                gb = _poly(G, n, tb)
-                dgb = _dpoly(G, n, tb)
+                gb, dgb = _poly2(G, n, tb)
                 if ga > 0.0 and gb <= 0.0:
                     root = _refine_root(G, n, ta, tb, ga)
                     break
@@ -349,12 +366,8 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
                     t + b,
                     cause,
                 )
-        xn = _poly(X, n, h)
-        vn = _dpoly(X, n, h)
-        y = _poly(Y, n, h)
-        w = _dpoly(Y, n, h)
-        x = xn
-        v = vn
+        x, v = _poly2(X, n, h)
+        y, w = _poly2(Y, n, h)
         t += h
         if last:
             return x + gamma, v, y, w, t, FALL_TIMEOUT
