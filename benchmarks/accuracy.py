@@ -1,0 +1,84 @@
+"""How much the grid result depends on numerical choices: disagreement rates of ``steps``.
+
+For each gamma, on a uniform grid of the rotated figure window, compares the default integrator with
+a much tighter one (order 30, tol 1e-20, dt_scan 0.01), the time limit t_max (30 / 60 / 120), and
+early capture near the stable periodic orbit on / off. Prints the fraction of grid points whose step
+count (and basin membership) differs. Usage::
+
+    python benchmarks/accuracy.py [--n 256] [--n-max 200] [--gammas 0.011 0.016 0.019]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import walker
+from walker import IntegratorSettings
+
+
+def grid(n):
+    u = -0.04 + (np.arange(n) + 0.5) * 0.06 / n
+    v = 0.2 + (np.arange(n) + 0.5) * 0.8 / n
+    uu, vv = np.meshgrid(u, v)
+    return walker.from_rotated(uu, vv)
+
+
+def rate(a, b):
+    return float(np.mean(a != b))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=256)
+    ap.add_argument("--n-max", type=int, default=200)
+    ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.019])
+    args = ap.parse_args()
+    th, dth = grid(args.n)
+    tight = IntegratorSettings(order=30, tol=1e-20, h_max=0.5, dt_scan=0.01)
+    print(f"grid {args.n}x{args.n} rotated window, n_max={args.n_max}")
+    for g in args.gammas:
+        t0 = time.perf_counter()
+        base = walker.count_steps(th, dth, g, args.n_max)
+        t_base = time.perf_counter() - t0
+        ref = walker.count_steps(th, dth, g, args.n_max, settings=tight)
+        line = [f"gamma={g}: B fraction {np.mean(base[0] == args.n_max):.4f} ({t_base:.1f} s)"]
+        line.append(
+            f"default vs tight: steps differ {rate(base[0], ref[0]):.2e}, "
+            f"B differs {rate(base[0] == args.n_max, ref[0] == args.n_max):.2e}"
+        )
+        for tm in (30.0, 120.0):
+            r = walker.count_steps(th, dth, g, args.n_max, t_max=tm)
+            line.append(
+                f"t_max {tm:g} vs 60: steps differ {rate(base[0], r[0]):.2e} "
+                f"(timeouts {np.sum(r[3] == walker.FALL_TIMEOUT)} vs "
+                f"{np.sum(base[3] == walker.FALL_TIMEOUT)})"
+            )
+        try:
+            orb = walker.periodic_orbit(g) if g < 0.0150 else None
+        except ValueError:
+            orb = None
+        att = walker.attractor(g, 500, 200, seed=0)
+        if att.orbit is not None and att.orbit.stable:
+            orb = att.orbit
+        if orb is not None and orb.stable:
+            rad = walker.capture_radius(orb.jacobian)
+            t0 = time.perf_counter()
+            cap = walker.count_steps(th, dth, g, args.n_max, capture=(orb.points, rad))
+            t_cap = time.perf_counter() - t0
+            m = base[0] == args.n_max
+            line.append(
+                f"capture (period {orb.period}, radius {rad:.2e}): steps differ "
+                f"{rate(base[0], cap[0]):.2e}, end state max diff "
+                f"{np.max(np.abs(base[1][m] - cap[1][m])) if m.any() else 0:.1e}, "
+                f"{t_base / t_cap:.2f}x faster"
+            )
+        else:
+            line.append("capture: no stable periodic orbit (chaotic attractor), not applicable")
+        print("\n  ".join(line), flush=True)
+
+
+if __name__ == "__main__":
+    main()
