@@ -1,0 +1,19 @@
+# walkbasin: main configuration. The schema (types, defaults, range checks) is pipeline/config.py;
+# this file picks the group defaults. Every key is documented in README.md.
+defaults:
+  - walkbasin_schema
+  - grid: default
+  - dask: local
+  - _self_
+
+gamma: 0.011
+task: basin
+
+hydra:
+  run:
+    dir: outputs/hydra/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: outputs/hydra/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

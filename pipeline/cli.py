@@ -1,0 +1,104 @@
+"""The command line: Hydra app, config validation, one-line errors (exit 2), where the results are.
+
+Why ``HYDRA_FULL_ERROR=1``: Hydra otherwise prints its own multi-line report and exits with 1;
+letting its exceptions through lets us print one line naming the key and exit with 2.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import re
+import sys
+
+import hydra
+from omegaconf import DictConfig
+
+from .config import ConfigError, register, unknown_key_message, validate
+
+__all__ = ["main", "shape_error"]
+
+log = logging.getLogger("pipeline")
+_CONF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "conf")
+
+
+def shape_error(exc: BaseException) -> str:
+    """One line for a Hydra/OmegaConf composition error: the key and what is allowed."""
+    texts = [str(exc)] + [str(e) for e in (exc.__cause__, exc.__context__) if e is not None]
+    text = "\n".join(texts)
+    key = None
+    for pat in (
+        r"full_key: ([\w.\[\]]+)",
+        r"Could not override '([^']+)'",
+        r"Key '([\w.]+)' is not in struct",
+    ):
+        m = re.search(pat, text)
+        if m:
+            key = m.group(1)
+            break
+    m = re.search(r"Value '([^']*)' (?:of type '\w+' )?could not be converted to (\w+)", text)
+    if m:
+        return f"config error: {key} must be of type {m.group(2)} (got {m.group(1)!r})"
+    m = re.search(r"Could not find '([^']+)'", text)
+    if m:
+        group = m.group(1).split("/")[0]
+        gdir = os.path.join(_CONF, group)
+        avail = sorted(p[:-5] for p in os.listdir(gdir)) if os.path.isdir(gdir) else []
+        return f"config error: {m.group(1)} is not a known preset; {group} must be one of {' | '.join(avail)}"
+    m = re.search(r"Error merging override ([\w.]+)=", text)
+    if m:
+        cause = next((t for t in texts[1:] if t.strip()), "wrong type").strip().splitlines()[0]
+        return f"config error: {m.group(1)} must match the schema's type ({cause})"
+    if key and ("not in struct" in text or "Could not override" in text or "Could not append" in text):
+        return unknown_key_message(key)
+    first = text.strip().splitlines()[0] if text.strip() else type(exc).__name__
+    return f"config error: {first}"
+
+
+@hydra.main(version_base=None, config_path=_CONF, config_name="config")
+def _app(cfg: DictConfig) -> None:
+    try:
+        validate(cfg)
+    except ConfigError as exc:
+        # SystemExit passes through Hydra's job runner without its "Error executing job" report.
+        print(str(exc), file=sys.stderr)
+        raise SystemExit(2) from None
+    from hydra.core.hydra_config import HydraConfig
+
+    from .tasks import run_task
+
+    run_dir = HydraConfig.get().runtime.output_dir
+    results = run_task(cfg, run_dir)
+    counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
+    root = os.path.abspath(os.path.join(cfg.output.root, "store"))
+    print(
+        f"results: {root} ({counts['computed']} computed, {counts['resumed']} resumed, "
+        f"{counts['cached']} cached)"
+    )
+    for r in results:
+        print(f"  {r.stage:<10} {r.status:<8} {os.path.abspath(r.path)}")
+    print(f"run dir (logs, figures): {os.path.abspath(run_dir)}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit status (2 for configuration errors)."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    register()
+    if argv is not None:
+        sys.argv = [sys.argv[0], *argv]
+    try:
+        _app()
+    except ConfigError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except (HydraException, OmegaConfBaseException) as exc:
+        inner = exc.__cause__ or exc.__context__
+        if isinstance(inner, ConfigError):
+            print(str(inner), file=sys.stderr)
+        else:
+            print(shape_error(exc), file=sys.stderr)
+        return 2
+    return 0

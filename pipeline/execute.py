@@ -1,0 +1,62 @@
+"""Running a list of dask tasks: local threads (one per core) or an existing dask.distributed cluster.
+
+One level of parallelism: each task runs a serial, GIL-releasing numba kernel
+(``walker.count_steps_serial``), and the threads (or the cluster's workers) run tasks side by side.
+A progress bar shows on stages that take longer than a second.
+"""
+
+from __future__ import annotations
+
+import os
+
+__all__ = ["Executor"]
+
+
+class Executor:
+    """Runs ``dask.delayed`` tasks. ``address``: "" = in-process threads, else ``tcp://host:port``.
+
+    Construction touches nothing; the distributed client is opened on first use and closed by
+    :meth:`close`.
+    """
+
+    def __init__(self, address: str = "", num_workers: int = 0, progress: bool = True):
+        self.address = address
+        self.num_workers = num_workers or os.cpu_count() or 1
+        self.progress = progress
+        self._client = None
+
+    @property
+    def kind(self) -> str:
+        return f"distributed {self.address}" if self.address else f"threads x{self.num_workers}"
+
+    def _get_client(self):
+        if self._client is None:
+            from distributed import Client
+
+            self._client = Client(self.address, timeout="10s")
+        return self._client
+
+    def run(self, tasks: list) -> list:
+        """Compute ``tasks`` (dask.delayed); returns their results in order."""
+        if not tasks:
+            return []
+        if self.address:
+            from distributed import progress
+
+            client = self._get_client()
+            futures = client.compute(tasks)
+            if self.progress:
+                progress(futures)
+            return client.gather(futures)
+        import dask
+        from dask.diagnostics import ProgressBar
+
+        if self.progress:
+            with ProgressBar(minimum=1.0, dt=0.5):
+                return list(dask.compute(*tasks, scheduler="threads", num_workers=self.num_workers))
+        return list(dask.compute(*tasks, scheduler="threads", num_workers=self.num_workers))
+
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None

@@ -1,0 +1,116 @@
+"""Named grid presets: the files of ``conf/grid/`` (figures ask for data on a preset by name)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+__all__ = [
+    "CONF_DIR",
+    "UNITS",
+    "known_grids",
+    "load_grid",
+    "relevant_grid",
+    "axes",
+    "points",
+    "coords",
+    "settings",
+    "lazy",
+]
+
+CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+
+
+def known_grids() -> list[str]:
+    """Names of the grid presets (``conf/grid/<name>.yaml``), sorted."""
+    return sorted(p.stem for p in (CONF_DIR / "grid").glob("*.yaml"))
+
+
+def load_grid(name: str) -> dict:
+    """The grid preset ``name`` merged over the schema defaults, as a plain dict."""
+    from .config import GridConf
+
+    path = CONF_DIR / "grid" / f"{name}.yaml"
+    if not path.exists():
+        raise KeyError(f"unknown grid preset {name!r}; known: {', '.join(known_grids())}")
+    merged = OmegaConf.merge(OmegaConf.structured(GridConf), OmegaConf.load(path))
+    return OmegaConf.to_container(merged, resolve=True)
+
+
+UNITS = {
+    "theta1": ("rad", "stance angle theta1 on T(H)"),
+    "dtheta1": ("rad / sqrt(l/g)", "stance rate theta1' on T(H)"),
+    "u": ("rad", "u = theta1 + theta1'"),
+    "v": ("rad", "v = theta1 - theta1'"),
+}
+
+
+def relevant_grid(grid: dict) -> dict:
+    """The grid config without the window keys of the other frame (they do not change the grid)."""
+    unused = ("theta1", "dtheta1") if grid["frame"] == "rotated" else ("u", "v")
+    return {k: v for k, v in grid.items() if k not in unused}
+
+
+def axes(grid: dict) -> dict:
+    """Cell-centre axes of a grid config (see :func:`pipeline.config.grid_axes`)."""
+    from .config import grid_axes
+
+    return grid_axes(grid)
+
+
+def points(grid: dict, window: dict | None = None):
+    """``(theta1, dtheta1)`` of the grid points (2-D, rows along y) inside ``window`` (dim -> slice).
+
+    Rotated frame: ``theta1 = (u + v)/2``, ``theta1' = (u - v)/2`` (``walker.from_rotated``).
+    """
+    import numpy as np
+
+    import walker
+
+    ax = axes(grid)
+    x, y = ax["x"], ax["y"]
+    if window is not None:
+        x, y = x[window["x"]], y[window["y"]]
+    xx, yy = np.meshgrid(x, y)
+    if ax["frame"] == "rotated":
+        th, dth = walker.from_rotated(xx, yy)
+        return np.asarray(th, dtype=float), np.asarray(dth, dtype=float)
+    return xx, yy
+
+
+def coords(grid: dict) -> dict:
+    """xarray coords of a grid: 1-D ``x``, ``y`` in the frame, 2-D ``theta1``, ``dtheta1``."""
+    ax = axes(grid)
+    th, dth = points(grid)
+
+    def attrs(name):
+        units, long_name = UNITS[name]
+        return {"units": units, "long_name": long_name}
+
+    return {
+        "x": ("x", ax["x"], attrs(ax["x_name"]) | {"axis_name": ax["x_name"]}),
+        "y": ("y", ax["y"], attrs(ax["y_name"]) | {"axis_name": ax["y_name"]}),
+        "theta1": (("y", "x"), th, attrs("theta1")),
+        "dtheta1": (("y", "x"), dth, attrs("dtheta1")),
+    }
+
+
+def settings(integrator: dict):
+    """``walker.IntegratorSettings`` from the ``integrator`` config section."""
+    import walker
+
+    return walker.IntegratorSettings(
+        order=int(integrator["order"]),
+        tol=float(integrator["tol"]),
+        h_max=float(integrator["h_max"]),
+        t_max=float(integrator["t_max"]),
+        dt_scan=float(integrator["dt_scan"]),
+    )
+
+
+def lazy(shape, chunk, dtype):
+    """A dask placeholder of ``shape`` chunked by ``chunk``: a template variable (never computed)."""
+    import dask.array as da
+
+    return da.zeros(tuple(shape), dtype=dtype, chunks=tuple(chunk))

@@ -1,0 +1,116 @@
+"""Config schema and range checks: every bad input is one line naming the key, exit 2, nothing written."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.config import Config, ConfigError, validate
+from pipeline.testing import run_cli
+
+
+def _cfg(**dotted):
+    cfg = OmegaConf.structured(Config)
+    for k, v in dotted.items():
+        OmegaConf.update(cfg, k.replace("__", "."), v, force_add=False)
+    return cfg
+
+
+def test_defaults_are_valid(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    validate(_cfg())
+
+
+@pytest.mark.parametrize(
+    "key, value, needle",
+    [
+        ("gamma", 0.0, "gamma"),
+        ("gamma", 0.1, "gamma"),
+        ("gamma", float("nan"), "gamma"),
+        ("gamma", float("inf"), "gamma"),
+        ("grid.frame", "polar", "grid.frame"),
+        ("grid.u", [0.02, -0.04], "grid.u"),
+        ("grid.v", [0.5, 0.5], "grid.v"),
+        ("grid.u", [0.0], "grid.u"),
+        ("grid.shape", [0, 32], "grid.shape"),
+        ("grid.chunk", [-1, 16], "grid.chunk"),
+        ("grid.chunk", [64, 16], "grid.chunk"),
+        ("grid.chunk", [10, 16], "grid.chunk"),
+        ("steps.n_max", 0, "steps.n_max"),
+        ("steps.basin_check", 200, "steps.basin_check"),
+        ("integrator.order", 1, "integrator.order"),
+        ("integrator.tol", -1e-16, "integrator.tol"),
+        ("integrator.t_max", float("nan"), "integrator.t_max"),
+        ("task", "dance", "task"),
+        ("stages", ["steps", "nope"], "stages"),
+        ("experiment.grids", ["nope"], "experiment.grids"),
+        ("dask.address", "localhost:8786", "dask.address"),
+        ("output.root", "s3://bucket/walkbasin", "output.root"),
+    ],
+)
+def test_validate_rejects(key, value, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = _cfg(grid__shape=[32, 32], grid__chunk=[16, 16])
+    OmegaConf.update(cfg, key, value)
+    with pytest.raises(ConfigError) as err:
+        validate(cfg)
+    msg = str(err.value)
+    assert needle in msg and "must be" in msg and "\n" not in msg
+
+
+def test_section_frame_needs_positive_theta1(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = _cfg(grid__frame="section", grid__theta1=[-0.1, 1.0])
+    with pytest.raises(ConfigError, match="grid.theta1"):
+        validate(cfg)
+
+
+def test_unwritable_output_root(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        if os.access(ro, os.W_OK):
+            pytest.skip("running as a user who can write anywhere")
+        with pytest.raises(ConfigError, match="output.root"):
+            validate(_cfg(output__root=str(ro / "out")))
+    finally:
+        ro.chmod(0o700)
+
+
+def test_unreachable_dask_address(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ConfigError, match="dask.address"):
+        validate(_cfg(dask__address="tcp://127.0.0.1:9"))
+
+
+# ---- the CLI: one line on stderr, exit status 2, no store written --------------------------------
+
+BAD = [
+    (["gamma=0.2"], "gamma"),
+    (["gamma=nan"], "gamma"),
+    (["gamma=abc"], "gamma"),
+    (["grid.u=[0.02,-0.04]"], "grid.u"),
+    (["grid.shape=[32,32]", "grid.chunk=[10,10]"], "grid.chunk"),
+    (["steps.n_max=0"], "steps.n_max"),
+    (["steps.basin_check=300"], "steps.basin_check"),
+    (["grid.shape=[a,b]"], "grid.shape"),
+    (["foo=1"], "foo"),
+    (["grid.colour=red"], "grid.colour"),
+    (["+bar=1"], "bar"),
+    (["grid=nope"], "grid"),
+    (["dask.address=tcp://127.0.0.1:9"], "dask.address"),
+    (["output.root=/proc/walkbasin"], "output.root"),
+]
+
+
+@pytest.mark.parametrize("args, key", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_cli_rejects_bad_input(args, key, tmp_path):
+    res = run_cli(["grid=smoke", *args], tmp_path, timeout=60)
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, res.stderr
+    assert key in lines[0] and "Traceback" not in res.stderr
+    assert not (tmp_path / "outputs" / "store").exists()

@@ -1,0 +1,70 @@
+"""The runner in-process: leftovers of crashed writers are never trusted, partial stores are resumed."""
+
+from __future__ import annotations
+
+import glob
+import os
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline import store
+from pipeline.execute import Executor
+from pipeline.results import compose
+from pipeline.run import Runner, stage_path
+from pipeline.testing import assert_stores_identical
+
+
+@pytest.fixture
+def cfg(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return compose(["grid=smoke", "grid.chunk=[8,8]", "output.root=out"], gamma=0.011)
+
+
+def _run(cfg, stage="steps"):
+    ex = Executor("", 2, progress=False)
+    try:
+        return Runner(ex).ensure(stage, cfg)
+    finally:
+        ex.close()
+
+
+def test_leftovers_and_torn_store_are_rebuilt(cfg):
+    path = stage_path("steps", cfg)
+    os.makedirs(path)
+    (open(os.path.join(path, "junk"), "w")).close()  # a torn directory where the store should be
+    os.makedirs(path + ".tmp-999999-deadbeef")  # a crashed template build
+    res = _run(cfg)
+    assert res.status == "computed" and res.tiles == 16
+    assert not glob.glob(path + ".tmp-*") and not os.path.exists(os.path.join(path, "junk"))
+    assert _run(cfg).status == "cached"
+
+
+def test_partial_store_resumes_missing_tiles_only(cfg, tmp_path):
+    ref = _run(dict(cfg, output={"root": str(tmp_path / "ref")}))
+    res = _run(cfg)
+    path = res.path
+    # Pretend a crash: four tiles lost their done marks (and their data is garbage), not complete.
+    import zarr
+
+    g = zarr.open_group(path, mode="r+", zarr_format=2)
+    g["done"][0, :] = False
+    g["steps"][0:8, :] = -7
+    g.attrs["complete"] = False
+    zarr.consolidate_metadata(path, zarr_format=2)
+    res2 = Runner(Executor("", 2, progress=False)).ensure("steps", cfg)
+    assert res2.status == "resumed" and res2.tiles == 4
+    assert_stores_identical(path, ref.path)
+    assert xr.open_zarr(path).attrs["complete"] is True
+    assert np.all(store.done_mask(path))
+
+
+def test_foreign_key_at_the_path_is_not_reused(cfg):
+    res = _run(cfg)
+    import zarr
+
+    g = zarr.open_group(res.path, mode="r+", zarr_format=2)
+    g.attrs["cache_key"] = "0" * 64
+    zarr.consolidate_metadata(res.path, zarr_format=2)
+    assert _run(cfg).status == "computed"

@@ -1,0 +1,131 @@
+"""Stores: template then tiles, done marks, completion, atomic publish, locks, refusing incomplete stores."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline import store
+from pipeline.results import IncompleteStore, open_path
+from pipeline.stages.base import Tiling
+
+
+def _template(n=8, c=4):
+    import dask.array as da
+
+    ds = xr.Dataset(
+        {"a": (("y", "x"), da.zeros((n, n), dtype="int16", chunks=(c, c)), {"units": "1", "long_name": "a"})},
+        coords={"x": ("x", np.arange(n, dtype=float)), "y": ("y", np.arange(n, dtype=float))},
+    )
+    ds.attrs.update(store.provenance("test", 0.01, "a: 1\n", "k" * 64, "code"))
+    return Tiling(ds, ("y", "x"), (c, c))
+
+
+def test_template_tiles_complete(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    t = _template()
+    store.create_template(path, t.dataset, t.n_tiles)
+    assert store.status(path, "k" * 64) == "partial"
+    assert not store.done_mask(path).any()
+    with pytest.raises(store.StoreError):
+        store.mark_complete(path)
+    for i in range(2):
+        for j in range(2):
+            w = t.window(i, j)
+            tile = xr.Dataset({"a": (("y", "x"), np.full((4, 4), 10 * i + j, dtype="int16"))})
+            store.write_tile(path, tile, w, (i, j))
+    assert store.done_mask(path).all()
+    store.mark_complete(path)
+    assert store.status(path, "k" * 64) == "complete"
+    assert store.status(path, "j" * 64) == "mismatch"
+    ds = open_path(path)
+    assert ds["a"].values[5, 1] == 10 and ds["a"].attrs["units"] == "1"
+    assert ds.attrs["complete"] is True and ds.attrs["config_sha256"]
+
+
+def test_no_temp_dirs_left(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    t = _template()
+    store.create_template(path, t.dataset, t.n_tiles)
+    store.publish(str(tmp_path / "w.zarr"), xr.Dataset({"b": ("s", np.arange(3.0))}))
+    assert sorted(os.listdir(tmp_path)) == ["s.zarr", "w.zarr"]
+
+
+def test_incomplete_store_is_refused(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    t = _template()
+    store.create_template(path, t.dataset, t.n_tiles)
+    with pytest.raises(IncompleteStore, match="incomplete"):
+        open_path(path)
+    with pytest.raises(IncompleteStore, match="no store"):
+        open_path(str(tmp_path / "nothing.zarr"))
+
+
+def test_other_schema_version_is_not_reused(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    t = _template()
+    t.dataset.attrs["schema_version"] = -1
+    store.create_template(path, t.dataset, t.n_tiles)
+    assert store.status(path, "k" * 64) == "mismatch"
+
+
+def test_torn_directory_is_not_trusted(tmp_path):
+    path = tmp_path / "s.zarr"
+    path.mkdir()
+    (path / "junk").write_text("x")
+    assert store.status(str(path), "k" * 64) == "mismatch"
+
+
+def test_lock_serialises(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    order = []
+
+    def worker(name):
+        with store.lock(path, poll=0.01):
+            order.append(f"{name}+")
+            time.sleep(0.05)
+            order.append(f"{name}-")
+
+    threads = [threading.Thread(target=worker, args=(n,)) for n in "ab"]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert order[0][0] == order[1][0] and order[2][0] == order[3][0]
+    assert not os.path.exists(path + ".lock")
+
+
+def test_stale_lock_of_dead_process_is_broken(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    proc = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    dead_pid = int(proc.stdout)
+    import socket
+
+    with open(path + ".lock", "w") as f:
+        f.write(f"{socket.gethostname()} {dead_pid}")
+    with store.lock(path, timeout=5, poll=0.01):
+        pass
+
+
+def test_live_lock_times_out(tmp_path):
+    path = str(tmp_path / "s.zarr")
+    with store.lock(path):
+        with pytest.raises(store.StoreError, match="locked"):
+            with store.lock(path, timeout=0.1, poll=0.01):
+                pass
+
+
+def test_store_path_names():
+    assert store.store_path("out", "steps", "3f9a2c1e" + "0" * 56, 0.016) == os.path.join(
+        "out", "store", "steps", "gamma=0.016-3f9a2c1e.zarr"
+    )
+    assert store.store_path("out", "sweep", "abcdef12" * 8, None).endswith("sweep/abcdef12.zarr")
