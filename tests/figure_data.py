@@ -166,32 +166,12 @@ def preimage_dataset(gamma, shape=(40, 40), n_max=5):
 
 
 def linearized_dataset(gamma, n=60):
-    """Along PQ (theta1' = 0.86 theta1 - 0.037) with the paper's C1(C2) and the linearized Theta(-Delta)."""
-    c2 = np.geomspace(0.0038, 0.075, n)
-    c1 = -0.2 + 13.3 * c2
-    delta = 1.2 - 0.55 * np.log(c2 / 0.075)
-    t = np.log(c2 / 0.0038) / np.log(0.075 / 0.0038)
-    phi = np.pi + 0.35 - 0.9 * t  # decreasing in C2, through pi, inside (pi/2, 3 pi/2)
-    k_amp = 1.5 * (c1 + c2 + 4 * gamma / 3) / np.cos(phi)
-    th_s = c1 * np.exp(-delta) + c2 * np.exp(delta) + gamma
-    dth_s = c1 * np.exp(-delta) - c2 * np.exp(delta)
-    th_h = np.linspace(-0.199, -0.364, n)
-    return xr.Dataset(
-        {
-            "C1": ("c2", c1),
-            "delta": ("c2", delta),
-            "phi": ("c2", phi),
-            "K": ("c2", k_amp),
-            "theta1_start": ("c2", th_s),
-            "dtheta1_start": ("c2", dth_s),
-            "d": ("c2", np.abs(th_s - gamma - dth_s) / np.sqrt(2)),
-            "ratio": ("c2", -dth_s / (th_s + gamma / 3)),
-            "theta1_h": ("c2", th_h),
-            "dtheta1_h": ("c2", 0.86 * th_h - 0.037),
-        },
-        coords={"C2": ("c2", c2)},
-        attrs={"stage": "linearized", "gamma": float(gamma)},
-    )
+    """The real linearized analysis along PQ (walker.linearized.along_segment), stored as the stage does."""
+    from walker.linearized import along_segment
+
+    out = along_segment(gamma, n)
+    data = {k: ("sample", np.asarray(v, dtype=bool if k == "on_branch" else float)) for k, v in out.items()}
+    return xr.Dataset(data, attrs={"stage": "linearized", "gamma": float(gamma)})
 
 
 def sweep_dataset(n_gamma=80, n_sample=64, seed=0):

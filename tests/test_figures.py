@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+import figure_data
 from figure_data import build_data, steps_dataset
 from matplotlib.image import imread
 
@@ -201,3 +202,20 @@ def test_figures_only_read_and_draw(data, monkeypatch):
         monkeypatch.setattr(walker, name, refuse)
     for spec in FIGURES:
         spec.draw({n: data[n] for n in spec.needs})
+
+
+def test_linearized_figures_drop_points_past_the_fold():
+    """Past the fold of the linearized solution (on_branch False) the smallest root is on another
+    branch; Figs. 10-12 must not draw those points (the paper's curves start at C2 ~ 0.004)."""
+    from pipeline.figures.linearized import LIN, _along_pq
+
+    ds = figure_data.linearized_dataset(0.011, n=120)
+    on = ds["on_branch"].values
+    assert on.any() and (~on).any(), "PQ should cross the fold"
+    lin = _along_pq(ds)
+    c2_off = np.sort(ds["C2"].values[~on])
+    assert np.all(np.isnan(lin["d"][np.isin(lin["C2"], c2_off)]))
+    spec = next(s for s in FIGURES if s.name == "fig11_d_vs_C2")
+    fig = spec.draw({LIN: ds})
+    drawn = np.concatenate([ln.get_xdata() for ax in fig.axes for ln in ax.get_lines()]).astype(float)
+    assert not np.any(np.isin(drawn[np.isfinite(drawn)], c2_off))

@@ -21,7 +21,11 @@ COLOR_IMG = "#9b0d0d"
 
 
 def _along_pq(ds):
-    """The linearized variables as numpy arrays sorted by C2 (P = smallest C2, nearest E^cu)."""
+    """The linearized variables as numpy arrays sorted by C2 (P = smallest C2, nearest E^cu).
+
+    Past the fold of the linearized solution (``on_branch`` False, C2 below ~0.005) the smallest root
+    belongs to another branch; as in the paper ("C2 does not begin at 0 ... due to a singularity")
+    those points are dropped (NaN) from everything but the segment PQ itself."""
     c2 = np.asarray(ds["C2"].values, dtype=float)
     order = np.argsort(c2)
     names = (
@@ -37,7 +41,13 @@ def _along_pq(ds):
         "theta1_h",
         "dtheta1_h",
     )
-    return {n: np.asarray(ds[n].values, dtype=float)[order] for n in names if n in ds.variables}
+    out = {n: np.asarray(ds[n].values, dtype=float)[order] for n in names if n in ds.variables}
+    if "on_branch" in ds.variables:
+        off = ~np.asarray(ds["on_branch"].values, dtype=bool)[order]
+        for n in out:
+            if n not in ("theta1_h", "dtheta1_h"):
+                out[n][off] = np.nan
+    return out
 
 
 def _label_ends(ax, x, y, tags, color):

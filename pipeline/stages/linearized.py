@@ -16,7 +16,15 @@ _ATTRS = {
     "dtheta1_start": ("rad / sqrt(l/g)", "theta1'(-Delta) on T(H)"),
     "d": ("rad", "distance of Theta(-Delta) to E^cu"),
     "ratio": ("1", "-theta1'(-Delta) / (theta1(-Delta) + gamma/3)"),
+    "on_branch": ("1", "on the branch continued from the large-C2 end (before the fold near C2 ~ 0.005)"),
 }
+
+# How walker.linearized.segment_pq reads the paper's line (the literal reading is inconsistent with the
+# paper's own C1, C2 ranges; evidence in segment_pq's docstring and benchmarks/linearized_check.py).
+_SEGMENT = (
+    "PQ: the paper's line y = 0.86 x - 0.037, -0.364 < x < -0.199, read with its symbols swapped: "
+    "x = theta1'+ (post-impact rate), y = theta1- (reading='swapped' of walker.linearized.segment_pq)"
+)
 
 
 def build(cfg: dict, inputs: dict):
@@ -29,10 +37,9 @@ def build(cfg: dict, inputs: dict):
     data = {}
     for name, arr in out.items():
         units, long_name = _ATTRS.get(name, ("1", name))
-        data[name] = ("sample", np.asarray(arr, dtype=float), {"units": units, "long_name": long_name})
-    return xr.Dataset(
-        data, attrs={"segment": "PQ: theta1'- = 0.86 theta1- - 0.037, -0.364 < theta1- < -0.199"}
-    )
+        dtype = bool if name == "on_branch" else float
+        data[name] = ("sample", np.asarray(arr, dtype=dtype), {"units": units, "long_name": long_name})
+    return xr.Dataset(data, attrs={"segment": _SEGMENT, "segment_reading": "swapped"})
 
 
 def applies(cfg: dict) -> bool:
