@@ -18,7 +18,21 @@ def test_experiment_smoke_draws_every_figure(tmp_path):
     pngs = sorted(os.path.basename(p) for p in glob.glob(os.path.join(run_dir, "figures", "*.png")))
     pdfs = glob.glob(os.path.join(run_dir, "figures", "*.pdf"))
     assert pngs == sorted(f"{f.name}.png" for f in FIGURES) and len(pdfs) == len(pngs)
-    assert os.path.exists(os.path.join(run_dir, "report.html"))
+    report = open(os.path.join(run_dir, "report.html")).read()
+    # The key numbers the report promises: areas, period, Lyapunov exponent, multipliers, grid, n_max,
+    # and how each store was obtained, with its time.
+    for text in (
+        "area_D (section units)",
+        "area_B (section units)",
+        "lyapunov",
+        "multipliers",
+        "n_max=",
+        "stores (how obtained in this run)",
+        "computed",
+        "seconds",
+        "gamma_c",
+    ):
+        assert text in report, text
     (summary,) = glob.glob(str(tmp_path / "outputs" / "store" / "sweep" / "*.summary.json"))
     numbers = json.loads(open(summary).read())
     assert {"gamma_c", "gamma_c_lo", "gamma_c_hi", "period_doublings", "lifetime_exponent"} <= set(numbers)
@@ -34,4 +48,5 @@ def test_crisis_task_alone(tmp_path):
     res = run_cli(args, tmp_path, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     st = statuses(res.stdout)
-    assert st["sweep"] == ["computed"] and set(st) == {"steps", "sweep"}
+    # steps at the distance slopes, and the attractor stores their early capture reads (steps.capture)
+    assert st["sweep"] == ["computed"] and set(st) - {"attractor"} == {"steps", "sweep"}

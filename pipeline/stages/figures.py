@@ -24,28 +24,47 @@ def need_config(cfg: dict, need) -> dict:
     return with_overrides(cfg, need.gamma, grid)
 
 
-def key_numbers(data: dict) -> dict:
-    """Key numbers for the report, from the opened stores (attractor, metrics, contact, sweep)."""
+def _multipliers(ds) -> str:
+    re_, im = ds.attrs.get("multipliers_real", []), ds.attrs.get("multipliers_imag", [])
+    if not len(re_):
+        return "-"
+    return ", ".join(f"{complex(a, b):.5g}" for a, b in zip(re_, im, strict=False))
+
+
+def key_numbers(data: dict, results: dict | None = None) -> dict:
+    """Key numbers for the report, from the opened stores (steps, attractor, metrics, contact, sweep)
+    and, when given, how each store was obtained (``results``: Need -> pipeline.run.Result)."""
     per_gamma: dict = {}
     out: dict = {}
     for need, ds in data.items():
+        if need.gamma is not None:
+            row = per_gamma.setdefault(f"gamma={need.gamma:g}", {})
         if need.stage == "attractor":
-            row = per_gamma.setdefault(f"gamma={need.gamma:g}", {})
-            row.update(period=int(ds.attrs["period"]), lyapunov=float(ds.attrs["lyapunov"]))
+            row.update(
+                period=int(ds.attrs["period"]),
+                lyapunov=float(ds.attrs["lyapunov"]),
+                multipliers=_multipliers(ds),
+            )
         elif need.stage in ("metrics", "contact"):
-            row = per_gamma.setdefault(f"gamma={need.gamma:g}", {})
             for name in ("area_D", "area_B", "alpha", "min_distance"):
                 if name in ds and ds[name].ndim == 0:
-                    row[name] = float(ds[name].values)
-        elif need.stage == "steps":
-            row = per_gamma.setdefault(f"gamma={need.gamma:g}", {})
-            row[f"basin fraction ({need.grid})"] = float(ds["in_basin"].values.mean())
+                    label = f"{name} (section units)" if name.startswith("area") else name
+                    row[label] = float(ds[name].values)
+        elif need.stage == "steps" and need.grid in ("rotated", "section"):
+            rows, cols = ds.sizes["y"], ds.sizes["x"]
+            row[f"grid ({need.grid})"] = f"{rows}x{cols}, n_max={ds.attrs['n_max']}"
+            row[f"B fraction of the {need.grid} window"] = float(ds["in_basin"].values.mean())
         elif need.stage == "sweep":
             out["crisis"] = {
                 k: ds.attrs[k] for k in ("gamma_c", "gamma_c_lo", "gamma_c_hi", "period_doublings")
             }
     if per_gamma:
         out["per gamma"] = dict(sorted(per_gamma.items()))
+    if results:
+        out["stores (how obtained in this run)"] = {
+            os.path.basename(r.path): {"stage": r.stage, "status": r.status, "seconds": round(r.seconds, 2)}
+            for r in sorted(results.values(), key=lambda r: (r.stage, str(r.gamma), r.path))
+        }
     return out
 
 
@@ -58,7 +77,7 @@ def draw_all(runner, cfg: dict, run_dir: str) -> list[dict]:
 
     only = set(cfg["figures"]["only"])
     figdir = os.path.join(run_dir, "figures")
-    entries, data_all, failed, skipped = [], {}, [], []
+    entries, data_all, results, failed, skipped = [], {}, {}, [], []
     for spec in FIGURES:
         if only and spec.name not in only:
             continue
@@ -70,6 +89,7 @@ def draw_all(runner, cfg: dict, run_dir: str) -> list[dict]:
         data, stores = {}, []
         for need in spec.needs:
             res = runner.ensure(need.stage, need_config(cfg, need))
+            results[need] = res
             data[need] = open_path(res.path)
             stores.append(os.path.abspath(res.path))
         t0 = time.perf_counter()
@@ -91,7 +111,7 @@ def draw_all(runner, cfg: dict, run_dir: str) -> list[dict]:
             }
         )
         log.info("figure     %s: drawn in %.2f s -> %s", spec.name, time.perf_counter() - t0, paths[0])
-    summary = key_numbers(data_all)
+    summary = key_numbers(data_all, results)
     if failed or skipped:
         summary["not drawn"] = {"failed": failed, "skipped": skipped}
     report = write_report(run_dir, entries, summary)
