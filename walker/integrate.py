@@ -42,6 +42,7 @@ __all__ = [
     "FALL_CAUSES",
     "new_workspace",
     "WS_COLS",
+    "WS_ROWS",
     "taylor_coefficients",
     "flow_step",
     "falls_backward",
@@ -77,7 +78,8 @@ FALL_CAUSES = {
 }
 
 # Rows of the workspace.
-_X, _Y, _S, _C, _SY, _CY, _V, _R, _G = range(9)
+_X, _Y, _S, _C, _SY, _CY, _V, _R, _G, _W = range(10)
+WS_ROWS = 10
 
 
 # Columns of the workspace: a method of order N keeps N + 2 coefficients of theta1 - gamma and theta2
@@ -87,7 +89,7 @@ WS_COLS = MAX_ORDER + 2
 
 def new_workspace():
     """Scratch array for :func:`integrate_step` (one per thread)."""
-    return np.zeros((9, WS_COLS))
+    return np.zeros((WS_ROWS, WS_COLS))
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -128,13 +130,15 @@ def taylor_coefficients(x, v, y, w, order, ws):
     C = ws[_C]
     SY = ws[_SY]
     CY = ws[_CY]
-    V = ws[_V]
+    V = ws[_V]  # V[j] = (j + 1) X[j + 1]: coefficients of x', reused by the sin/cos recurrences
+    W = ws[_W]  # W[j] = (j + 1) Y[j + 1]: coefficients of y'
     R = ws[_R]
     X[0] = x
     X[1] = v
     Y[0] = y
     Y[1] = w
     V[0] = v
+    W[0] = w
     S[0] = math.sin(x)
     C[0] = math.cos(x)
     SY[0] = math.sin(y)
@@ -146,8 +150,8 @@ def taylor_coefficients(x, v, y, w, order, ws):
             sy = 0.0
             cy = 0.0
             for j in range(1, k + 1):
-                jx = j * X[j]
-                jy = j * Y[j]
+                jx = V[j - 1]
+                jy = W[j - 1]
                 s += jx * C[k - j]
                 c += jx * S[k - j]
                 sy += jy * CY[k - j]
@@ -171,6 +175,7 @@ def taylor_coefficients(x, v, y, w, order, ws):
         X[k + 2] = S[k] * inv
         Y[k + 2] = (S[k] + q) * inv
         V[k + 1] = (k + 2) * X[k + 2]
+        W[k + 1] = (k + 2) * Y[k + 2]
 
 
 @njit(cache=True, nogil=True)
@@ -181,10 +186,12 @@ def _step_size(ws, order, tol, h_max):
     a1 = order * max(abs(X[order]), abs(Y[order]))
     a2 = (order + 1) * max(abs(X[order + 1]), abs(Y[order + 1]))
     h = h_max
-    if a1 > 0.0:
-        h = min(h, (tol / a1) ** (1.0 / (order - 1)))
+    # h^(order-1) a1 <= tol and h^order a2 <= tol; check the first against the second's h before
+    # paying for a second power (both bound the same truncation error, the first is rarely binding).
     if a2 > 0.0:
         h = min(h, (tol / a2) ** (1.0 / order))
+    if a1 > 0.0 and a1 * h ** (order - 1) > tol:
+        h = min(h, (tol / a1) ** (1.0 / (order - 1)))
     return max(h, _H_MIN)
 
 

@@ -23,6 +23,7 @@ from .integrate import (
     FALL_NONE,
     MAX_ORDER,
     WS_COLS,
+    WS_ROWS,
     integrate_step,
 )
 from .model import jump
@@ -108,7 +109,7 @@ def _stride_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
 
 @njit(cache=True, nogil=True)
 def _stride_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out_th, out_dth, out_t, out_f):
-    ws = np.zeros((9, WS_COLS))
+    ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
         a, b, t, f = _stride_one(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
         out_th[i] = a
@@ -119,7 +120,7 @@ def _stride_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out_th, out_
 
 @njit(cache=True, nogil=True)
 def _heelstrike_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out, out_t, out_f):
-    ws = np.zeros((9, WS_COLS))
+    ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
         a, b, c, d, t, f = integrate_step(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
         out[i, 0] = a
@@ -205,7 +206,7 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap
 def _count_serial(
     th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, cap_r2, o_s, o_th, o_dth, o_f
 ):
-    ws = np.zeros((9, WS_COLS))
+    ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
         s, a, b, f = _count_one(
             th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
@@ -224,7 +225,7 @@ def _count_parallel(
     # blocks so that every thread gets a fair share of them.
     n = th.size
     for blk in prange(nblocks):
-        ws = np.zeros((9, WS_COLS))
+        ws = np.zeros((WS_ROWS, WS_COLS))
         for i in range(blk, n, nblocks):
             s, a, b, f = _count_one(
                 th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
@@ -301,7 +302,7 @@ def count_steps_serial(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=No
 
 @njit(cache=True, nogil=True)
 def _orbit(th, dth, gamma, n, order, tol, h_max, t_max, dt_scan, out, out_t):
-    ws = np.zeros((9, WS_COLS))
+    ws = np.zeros((WS_ROWS, WS_COLS))
     out[0, 0] = th
     out[0, 1] = dth
     for k in range(n):
