@@ -16,7 +16,7 @@ from pathlib import Path
 __all__ = ["SCHEMA_VERSION", "code_version", "select", "artifact_key", "canonical_json"]
 
 # Bump when the layout of any store changes: old stores are then never reused.
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: tile_checksum array and checksums attr (damage detection)
 
 _WALKER_DIR = Path(__file__).resolve().parent.parent / "walker"
 

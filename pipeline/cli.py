@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from .config import ConfigError, register, unknown_key_message, validate
 
-__all__ = ["main", "shape_error"]
+__all__ = ["main", "check", "shape_error", "storage_error"]
 
 log = logging.getLogger("pipeline")
 _CONF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "conf")
@@ -52,11 +52,36 @@ def shape_error(exc: BaseException) -> str:
     if key and ("not in struct" in text or "Could not override" in text or "Could not append" in text):
         return unknown_key_message(key)
     first = text.strip().splitlines()[0] if text.strip() else type(exc).__name__
+    if key:
+        return f"config error: {key} is not valid ({first})"
     return f"config error: {first}"
+
+
+def storage_error(exc: OSError) -> str:
+    """One line for an OSError while writing results (ENOSPC, EDQUOT, EROFS, EACCES, ...)."""
+    import errno
+
+    name = errno.errorcode.get(exc.errno, "OSError") if exc.errno else type(exc).__name__
+    what = exc.strerror or str(exc) or type(exc).__name__
+    where = f" ({exc.filename})" if exc.filename else ""
+    return (
+        f"storage error: {name}: {what}{where}; nothing incomplete is trusted: free space or fix the "
+        "storage, then rerun the same command to resume"
+    ).replace("\n", " ")
+
+
+_IN_JOB = False  # True while a job runs: exceptions outside a job are composition errors
 
 
 @hydra.main(version_base=None, config_path=_CONF, config_name="config")
 def _app(cfg: DictConfig) -> None:
+    global _IN_JOB
+    _IN_JOB = True
+    _job(cfg)
+    _IN_JOB = False  # not on an exception: main() must know it came from inside the job
+
+
+def _job(cfg: DictConfig) -> None:
     try:
         validate(cfg)
     except ConfigError as exc:
@@ -68,7 +93,13 @@ def _app(cfg: DictConfig) -> None:
     from .tasks import run_task
 
     run_dir = HydraConfig.get().runtime.output_dir
-    results = run_task(cfg, run_dir)
+    try:
+        results = run_task(cfg, run_dir)
+    except OSError as exc:
+        # A full disk, a quota, a file system gone read-only: one line, exit 2. Stores being written
+        # are left incomplete (never read as results) and resumable: rerun the same command.
+        print(storage_error(exc), file=sys.stderr)
+        raise SystemExit(2) from None
     counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
     root = os.path.abspath(os.path.join(cfg.output.root, "store"))
     print(
@@ -78,6 +109,35 @@ def _app(cfg: DictConfig) -> None:
     for r in results:
         print(f"  {r.stage:<10} {r.status:<8} {os.path.abspath(r.path)}")
     print(f"run dir (logs, figures): {os.path.abspath(run_dir)}")
+
+
+def check(overrides=(), *, check_dask: bool = False):
+    """Compose ``overrides`` as the CLI would (Hydra's compose API) and validate the result.
+
+    Returns the composed DictConfig; any mistake raises :class:`ConfigError` with the one line the
+    CLI prints. Touches no storage (the ``output.root`` check removes what it creates).
+    """
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    register()
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(config_dir=_CONF, version_base=None):
+            cfg = compose(config_name="config", overrides=list(overrides))
+        validate(cfg, check_dask=check_dask)
+    except ConfigError:
+        raise
+    except (HydraException, OmegaConfBaseException) as exc:
+        inner = exc.__cause__ or exc.__context__
+        raise ConfigError(str(inner) if isinstance(inner, ConfigError) else shape_error(exc)) from None
+    except Exception as exc:  # unwrapped conversion errors (OverflowError), as in main()
+        raise ConfigError(shape_error(exc)) from None
+    finally:
+        GlobalHydra.instance().clear()
+    return cfg
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,5 +160,11 @@ def main(argv: list[str] | None = None) -> int:
             print(str(inner), file=sys.stderr)
         else:
             print(shape_error(exc), file=sys.stderr)
+        return 2
+    except Exception as exc:
+        if _IN_JOB:
+            raise
+        # OmegaConf lets a few conversion errors through unwrapped (OverflowError for 1e400 digits).
+        print(shape_error(exc), file=sys.stderr)
         return 2
     return 0

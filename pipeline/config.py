@@ -44,7 +44,7 @@ __all__ = [
     "unknown_key_message",
 ]
 
-TASKS = ("basin", "crisis", "figures", "paper")
+TASKS = ("basin", "crisis", "figures", "paper", "metrics-table")
 FRAMES = ("rotated", "section")
 
 
@@ -63,12 +63,16 @@ class GridConf:
     dtheta1: list[float] = field(default_factory=lambda: [-1.0, -0.1])
     shape: list[int] = field(default_factory=lambda: [512, 512])
     chunk: list[int] = field(default_factory=lambda: [128, 128])
+    refine: int = 1  # boundary refinement: coarse lattice every refine-th point (1 = off)
+    refine_margin: int = 1  # coarse cells around a cell that must agree before it is filled
 
 
 @dataclass
 class StepsConf:
     n_max: int = 200
     basin_check: int = 50
+    capture: bool = True  # decide B early near a stable periodic orbit (needs the attractor stage)
+    capture_scale: float = 1e-6  # walker.capture_radius scale, in (0, 1e-3)
 
 
 @dataclass
@@ -127,6 +131,9 @@ class ManifoldsConf:
 @dataclass
 class MetricsConf:
     n_bins: int = 40
+    n_preimages: int = 7  # areas of S^-n(D) for n = 1..n_preimages
+    n_classes: int = 3  # basin entropy labels: falls after 0..K-1 steps, after >= K steps, in B
+    entropy_box: int = 8  # box side (grid points) of the basin entropy
 
 
 @dataclass
@@ -247,11 +254,21 @@ def _pair(key, val):
     return int(val[0]), int(val[1])
 
 
+# Sizes beyond these are mistakes, not experiments: the 2-D coordinates alone of 8192^2 points take
+# 1 GiB, and every tile is one dask task and one file per variable.
+MAX_POINTS = 8192 * 8192
+MAX_TILES = 65536
+
+
 def _tiling(prefix, shape, chunk):
     rows, cols = _pair(f"{prefix}.shape", shape)
+    if rows * cols > MAX_POINTS:
+        _fail(f"{prefix}.shape", f"[rows, cols] of positive integers with rows * cols <= {MAX_POINTS}", shape)
     crow, ccol = _pair(f"{prefix}.chunk", chunk)
     if crow > rows or ccol > cols or rows % crow or cols % ccol:
         _fail(f"{prefix}.chunk", f"[rows, cols] dividing {prefix}.shape {[rows, cols]} exactly", [crow, ccol])
+    if (rows // crow) * (cols // ccol) > MAX_TILES:
+        _fail(f"{prefix}.chunk", f"[rows, cols] giving at most {MAX_TILES} tiles", [crow, ccol])
 
 
 def _gamma(key, val):
@@ -261,6 +278,14 @@ def _gamma(key, val):
 
 
 def _writable(key, path):
+    if not isinstance(path, str) or not path.strip() or "\0" in path:
+        _fail(key, "a non-empty directory path", path)
+    absolute = os.path.abspath(path)
+    if len(absolute.encode(errors="replace")) > 3000 or any(
+        len(part.encode(errors="replace")) > 200 for part in absolute.split(os.sep)
+    ):
+        # Room for store/<stage>/gamma=...-<hash8>.zarr.tmp-<pid>-<rand>/<var>/.zarray below it.
+        _fail(key, "a directory path of at most 3000 bytes, each name at most 200 bytes", path)
     if "://" in path:
         # Atomic renames and O_EXCL locks need a POSIX file system (local or shared).
         _fail(key, "a local or shared file-system directory path (URLs are not supported)", path)
@@ -276,7 +301,7 @@ def _writable(key, path):
 
     try:
         os.rmdir(tempfile.mkdtemp(prefix=".walkbasin-check-", dir=p))
-    except OSError:
+    except (OSError, ValueError):
         _fail(key, "a writable directory (or one that can be created)", path)
 
 
@@ -310,6 +335,18 @@ def unknown_key_message(dotted: str) -> str:
     return f"config error: unknown key {dotted!r}; keys allowed {where}: {', '.join(allowed)}"
 
 
+def _check_missing(c: dict, schema: dict, prefix: str = "") -> None:
+    # "~key" deletes a key even from a struct config: every key of the schema must be there.
+    for k, v in schema.items():
+        dotted = f"{prefix}{k}"
+        if k not in c:
+            raise ConfigError(f"config error: {dotted} must be set (it cannot be deleted with ~{dotted})")
+        if isinstance(v, dict):
+            if not isinstance(c[k], dict):
+                _fail(dotted, "a config group (a mapping of its keys)", c[k])
+            _check_missing(c[k], v, dotted + ".")
+
+
 def _check_unknown(c: dict, schema: dict, prefix: str = "") -> None:
     # Hydra's "+key=value" adds keys even to a struct config: refuse them here.
     for k, v in c.items():
@@ -320,19 +357,43 @@ def _check_unknown(c: dict, schema: dict, prefix: str = "") -> None:
             _check_unknown(v, schema[k], dotted + ".")
 
 
+def _refine_checks(g) -> None:
+    r = _integer("grid.refine", g["refine"], 1, 64)
+    _integer("grid.refine_margin", g["refine_margin"], 0, 64)
+    crow, ccol = g["chunk"]
+    if crow % r or ccol % r:
+        _fail("grid.refine", f"an integer in [1, 64] dividing grid.chunk {[crow, ccol]}", r)
+
+
+def _capture_checks(s) -> None:
+    if not isinstance(s["capture"], bool):
+        _fail("steps.capture", "true | false", s["capture"])
+    sc = _number("steps.capture_scale", s["capture_scale"], "a finite number in (0, 1e-3)")
+    if not 0.0 < sc < 1e-3:
+        _fail("steps.capture_scale", "a finite number in (0, 1e-3)", s["capture_scale"])
+
+
 def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
     """Check every value of a composed config; raise :class:`ConfigError` (one line) on the first bad one.
 
     ``check_dask`` opens a TCP connection to ``dask.address`` when it is set (so an unreachable
     cluster is refused up front, not after the stores' templates are written).
     """
-    c = (
-        OmegaConf.to_container(cfg, resolve=True)
-        if isinstance(cfg, DictConfig)
-        else OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True)
-    )
+    from omegaconf.errors import OmegaConfBaseException
+
+    try:
+        c = (
+            OmegaConf.to_container(cfg, resolve=True)
+            if isinstance(cfg, DictConfig)
+            else OmegaConf.to_container(OmegaConf.structured(cfg), resolve=True)
+        )
+    except (OmegaConfBaseException, ValueError, OverflowError) as exc:  # ${...} that does not resolve
+        key = getattr(exc, "full_key", None) or "an interpolation"
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ConfigError(f"config error: {key} must resolve to a valid value ({first})") from None
     c.pop("hydra", None)
     _check_unknown(c, OmegaConf.to_container(OmegaConf.structured(Config)))
+    _check_missing(c, OmegaConf.to_container(OmegaConf.structured(Config)))
     _gamma("gamma", c["gamma"])
     if c["task"] not in TASKS:
         _fail("task", " | ".join(TASKS), c["task"])
@@ -353,19 +414,24 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
             _fail("grid.theta1", "[low, high] with 0 < low < high (T(H) has theta1 > 0)", g["theta1"])
         _range("grid.dtheta1", g["dtheta1"])
     _tiling("grid", g["shape"], g["chunk"])
+    _refine_checks(g)
     n_max = _integer("steps.n_max", c["steps"]["n_max"], 1, 32767)
     bc = c["steps"]["basin_check"]
     if isinstance(bc, bool) or not isinstance(bc, int) or not 1 <= bc < n_max:
         _fail("steps.basin_check", f"an integer in [1, steps.n_max - 1] = [1, {n_max - 1}]", bc)
+    _capture_checks(c["steps"])
     i = c["integrator"]
     _integer("integrator.order", i["order"], 2, 40)
     for k in ("tol", "h_max", "t_max", "dt_scan"):
         _positive(f"integrator.{k}", i[k])
+    for k, hi in (("tol", 1e-3), ("h_max", 10.0), ("t_max", 1e4), ("dt_scan", 10.0)):
+        if i[k] > hi:
+            _fail(f"integrator.{k}", f"a positive finite number <= {hi:g}", i[k])
     a = c["attractor"]
-    _integer("attractor.n_transient", a["n_transient"], 0)
-    _integer("attractor.n_samples", a["n_samples"], 1)
-    _integer("attractor.seed", a["seed"], 0)
-    _integer("attractor.max_period", a["max_period"], 1)
+    _integer("attractor.n_transient", a["n_transient"], 0, 10**8)
+    _integer("attractor.n_samples", a["n_samples"], 1, 10**7)
+    _integer("attractor.seed", a["seed"], 0, 2**63 - 1)
+    _integer("attractor.max_period", a["max_period"], 1, 10**5)
     p = c["preimage"]
     lo, hi = _range("preimage.theta1", p["theta1"])
     if hi >= 0:
@@ -373,9 +439,9 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
     _range("preimage.dtheta1", p["dtheta1"])
     _tiling("preimage", p["shape"], p["chunk"])
     _integer("preimage.n_max", p["n_max"], 1, 32767)
-    _integer("linearized.n", c["linearized"]["n"], 2)
+    _integer("linearized.n", c["linearized"]["n"], 2, 10**6)
     m = c["manifolds"]
-    _integer("manifolds.n", m["n"], 2)
+    _integer("manifolds.n", m["n"], 2, 10**6)
     lo, _ = _range("manifolds.theta1", m["theta1"])
     if lo <= c["gamma"]:
         _fail(
@@ -384,15 +450,15 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
             m["theta1"],
         )
     _positive("manifolds.bisect_tol", m["bisect_tol"])
-    _integer("manifolds.branch_points", m["branch_points"], 2)
+    _integer("manifolds.branch_points", m["branch_points"], 2, 10**6)
     _positive("manifolds.branch_span", m["branch_span"])
     s = c["sweep"]
     lo, hi = _range("sweep.gamma", s["gamma"])
     if lo <= 0 or hi >= 0.1:
         _fail("sweep.gamma", "[low, high] with 0 < low < high < 0.1", s["gamma"])
-    _integer("sweep.n_gamma", s["n_gamma"], 2)
-    _integer("sweep.n_transient", s["n_transient"], 0)
-    _integer("sweep.n_samples", s["n_samples"], 1)
+    _integer("sweep.n_gamma", s["n_gamma"], 2, 10**5)
+    _integer("sweep.n_transient", s["n_transient"], 0, 10**8)
+    _integer("sweep.n_samples", s["n_samples"], 1, 10**6)
     lo, hi = _range("sweep.crisis_bracket", s["crisis_bracket"])
     if lo <= 0 or hi >= 0.1:
         _fail("sweep.crisis_bracket", "[low, high] with 0 < low < high < 0.1", s["crisis_bracket"])
@@ -400,10 +466,16 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
     _integer("sweep.n_doublings", s["n_doublings"], 0, 8)
     _gamma("sweep.gamma_ref", s["gamma_ref"])
     _integer("sweep.crisis_steps", s["crisis_steps"], 1, 32767)
-    _integer("sweep.crisis_seeds", s["crisis_seeds"], 1)
+    _integer("sweep.crisis_seeds", s["crisis_seeds"], 1, 10**5)
+    room = 0.1 - s["crisis_bracket"][1]
     for off in s["lifetime_offsets"]:
-        _positive("sweep.lifetime_offsets", off)
-    _integer("sweep.n_lifetimes", s["n_lifetimes"], 1)
+        if _positive("sweep.lifetime_offsets", off) >= room:
+            _fail(
+                "sweep.lifetime_offsets",
+                f"positive offsets below 0.1 - sweep.crisis_bracket[1] = {room:g} (gamma_c + offset < 0.1)",
+                s["lifetime_offsets"],
+            )
+    _integer("sweep.n_lifetimes", s["n_lifetimes"], 1, 10**6)
     _integer("sweep.lifetime_n_max", s["lifetime_n_max"], 1, 32767)
     _integer("sweep.distance_every", s["distance_every"], 0)
     from .grids import known_grids as _kg
@@ -412,12 +484,22 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
         _fail(
             "sweep.distance_grid", "a name of a file in conf/grid: " + " | ".join(_kg()), s["distance_grid"]
         )
-    _integer("metrics.n_bins", c["metrics"]["n_bins"], 1)
+    _integer("metrics.n_bins", c["metrics"]["n_bins"], 1, 10**5)
+    _integer("metrics.n_preimages", c["metrics"]["n_preimages"], 0, n_max - 1)
+    _integer("metrics.n_classes", c["metrics"]["n_classes"], 0, n_max)
+    _integer("metrics.entropy_box", c["metrics"]["entropy_box"], 2)
     f = c["figures"]
     _integer("figures.dpi", f["dpi"], 10, 2400)
     for fmt in f["formats"]:
         if fmt not in ("png", "pdf", "svg"):
             _fail("figures.formats", "a list of png | pdf | svg", f["formats"])
+    if f["only"]:
+        from .figures import FIGURES
+
+        figure_names = [spec.name for spec in FIGURES]
+        for name in f["only"]:
+            if name not in figure_names:
+                _fail("figures.only", "names of pipeline.figures.FIGURES: " + " | ".join(figure_names), name)
     e = c["experiment"]
     for gam in e["gammas"]:
         _gamma("experiment.gammas", gam)
@@ -427,7 +509,7 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
     for name in list(e["grids"]) + ([e["grid_override"]] if e["grid_override"] else []):
         if name not in names:
             _fail("experiment.grids", "names of files in conf/grid: " + " | ".join(names), name)
-    _integer("dask.num_workers", c["dask"]["num_workers"], 0)
+    _integer("dask.num_workers", c["dask"]["num_workers"], 0, 4096)
     _writable("output.root", c["output"]["root"])
     if check_dask and c["dask"]["address"]:
         _reachable("dask.address", c["dask"]["address"])

@@ -14,6 +14,7 @@ __all__ = [
     "relevant_grid",
     "axes",
     "points",
+    "points_at",
     "coords",
     "settings",
     "lazy",
@@ -47,8 +48,11 @@ UNITS = {
 
 
 def relevant_grid(grid: dict) -> dict:
-    """The grid config without the window keys of the other frame (they do not change the grid)."""
+    """The grid config without the keys that do not change the grid: the window keys of the other
+    frame, and ``refine_margin`` when refinement is off (``refine == 1``)."""
     unused = ("theta1", "dtheta1") if grid["frame"] == "rotated" else ("u", "v")
+    if grid.get("refine", 1) == 1:
+        unused += ("refine_margin",)
     return {k: v for k, v in grid.items() if k not in unused}
 
 
@@ -74,6 +78,30 @@ def points(grid: dict, window: dict | None = None):
         x, y = x[window["x"]], y[window["y"]]
     xx, yy = np.meshgrid(x, y)
     if ax["frame"] == "rotated":
+        th, dth = walker.from_rotated(xx, yy)
+        return np.asarray(th, dtype=float), np.asarray(dth, dtype=float)
+    return xx, yy
+
+
+def points_at(grid: dict, rows, cols):
+    """``(theta1, dtheta1)`` at integer grid indices ``rows`` (along y), ``cols`` (along x), arrays of
+    one shape; indices outside the grid extend its lattice beyond the window (refinement halos).
+
+    Inside the grid the values are bit-identical to :func:`points` (same arithmetic per element).
+    """
+    import numpy as np
+
+    import walker
+
+    g = grid
+    n_rows, n_cols = g["shape"]
+    if g["frame"] == "rotated":
+        (x0, x1), (y0, y1) = g["u"], g["v"]
+    else:
+        (x0, x1), (y0, y1) = g["theta1"], g["dtheta1"]
+    xx = x0 + (np.asarray(cols, dtype=float) + 0.5) * ((x1 - x0) / n_cols)
+    yy = y0 + (np.asarray(rows, dtype=float) + 0.5) * ((y1 - y0) / n_rows)
+    if g["frame"] == "rotated":
         th, dth = walker.from_rotated(xx, yy)
         return np.asarray(th, dtype=float), np.asarray(dth, dtype=float)
     return xx, yy

@@ -14,13 +14,17 @@ import contextlib
 
 from omegaconf import OmegaConf
 
-__all__ = ["IncompleteStore", "compose", "path", "open", "open_path"]
+__all__ = ["IncompleteStore", "DamagedStore", "compose", "path", "open", "open_path"]
 
 _open_builtin = open
 
 
 class IncompleteStore(RuntimeError):
     """The store for this config does not exist or is not complete."""
+
+
+class DamagedStore(IncompleteStore):
+    """The store is complete but its data no longer match its checksums, or it has another schema."""
 
 
 def compose(overrides=(), gamma: float | None = None) -> dict:
@@ -54,13 +58,16 @@ def path(stage: str, gamma: float | None = None, overrides=()) -> str:
     return stage_path(stage, compose(overrides, gamma))
 
 
-def open_path(store_path: str):
-    """Open a store with ``xarray.open_zarr``, refusing one that is not complete."""
+def open_path(store_path: str, *, verify: bool = True):
+    """Open a store with ``xarray.open_zarr``, refusing one that is not complete, was written under
+    another schema version, or (``verify``: every array re-hashed) whose data no longer match the
+    checksums recorded when it was completed (a truncated, garbled or deleted chunk)."""
     import os
 
     import xarray as xr
 
-    from .store import read_attrs
+    from .cache import SCHEMA_VERSION
+    from .store import damage, read_attrs
 
     attrs = read_attrs(store_path)
     if attrs is None or not os.path.exists(store_path):
@@ -71,6 +78,17 @@ def open_path(store_path: str):
         raise IncompleteStore(
             f"store {store_path} is incomplete (a run is going on or was interrupted): rerun the same "
             "`python -m pipeline` command to finish it"
+        )
+    if attrs.get("schema_version") != SCHEMA_VERSION:
+        raise DamagedStore(
+            f"store {store_path} has schema version {attrs.get('schema_version')!r}, this code reads "
+            f"{SCHEMA_VERSION}: rerun the `python -m pipeline` command that made it to rebuild it"
+        )
+    why = damage(store_path) if verify else None
+    if why is not None:
+        raise DamagedStore(
+            f"store {store_path} is damaged ({why}): rerun the same `python -m pipeline` command "
+            "to recompute it"
         )
     return xr.open_zarr(store_path)
 

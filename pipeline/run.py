@@ -29,8 +29,11 @@ __all__ = ["Result", "Runner", "stage_config", "stage_key", "KILL_ENV"]
 
 log = logging.getLogger("pipeline")
 
-# Test hook: SIGKILL this process after that many tiles were written (crash-safety tests).
+# Test hooks: SIGKILL this process after that many tiles were written (crash-safety tests); sleep
+# that many seconds in every tile task (so that a test can kill a dask worker mid-run). More fault
+# points: pipeline.store.KILL_AT_ENV, pipeline.store.ENOSPC_ENV.
 KILL_ENV = "WALKBASIN_TEST_KILL_AFTER_TILES"
+DELAY_ENV = "WALKBASIN_TEST_TILE_DELAY"
 _tiles_written = 0
 _tiles_lock = threading.Lock()
 
@@ -93,6 +96,8 @@ def run_tile(
     """One dask task: compute tile ``ij`` (``window``: dim -> slice) of a tiled stage and write it
     (data first, then its ``done`` mark)."""
     st = STAGES[stage_name]
+    if os.environ.get(DELAY_ENV):
+        time.sleep(float(os.environ[DELAY_ENV]))
     st_ds = st.tile(cfg, inputs, window)
     store.write_tile(path, st_ds, window, ij)
     _maybe_die()
@@ -119,8 +124,10 @@ class Runner:
         path = stage_path(stage_name, cfg, key)
         t0 = time.perf_counter()
         tiles = 0
-        if store.status(path, key) == "complete":
+        state = store.status(path, key, cache.code_version(st.module_file))
+        if state == "complete":
             status = "cached"
+            store.clear_stale_lock(path)
         else:
             with store.lock(path):
                 status, tiles = self._compute(st, cfg, inputs, key, path)
@@ -141,17 +148,38 @@ class Runner:
         return res
 
     def _compute(self, st, cfg, inputs, key, path) -> tuple[str, int]:
-        state = store.status(path, key)  # again, under the lock: another process may have finished it
+        code = cache.code_version(st.module_file)
+        # Again, under the lock: another process may have finished (or repaired) it meanwhile.
+        state = store.status(path, key, code)
         store.remove_temps(path)  # under the lock, any temp dir is a dead writer's leftover
         if state == "complete":
             return "cached", 0
+        repaired = False
+        if state == "damaged":
+            why = store.damage(path)
+            bad = store.bad_tiles(path) if st.tiled and store.is_tiled(path) else []
+            # Only tile data damaged: recompute those tiles. Anything else: rebuild the store.
+            if bad and store.damage_outside_tiles(path) is None:
+                log.warning(
+                    "%s: store %s is damaged (%s): recomputing %d tiles", st.name, path, why, len(bad)
+                )
+                store.reopen(path, bad)
+                state, repaired = "partial", True
+            else:
+                log.warning("%s: store %s is damaged (%s): rebuilding it", st.name, path, why)
+                state = "mismatch"
+        if state == "partial" and not (
+            st.tiled and store.is_tiled(path) and store.damage_outside_tiles(path, marks=False) is None
+        ):
+            log.warning("%s: partial store %s is torn or damaged: rebuilding it", st.name, path)
+            state = "mismatch"
         sub = stage_config(st.name, cfg)
         attrs = store.provenance(
             st.name,
             cfg["gamma"] if st.per_gamma else None,
             OmegaConf.to_yaml(sub),
             key,
-            cache.code_version(st.module_file),
+            code,
         )
         attrs["inputs"] = str({n: os.path.basename(p) for n, p in inputs.items()})
         if not st.tiled:
@@ -162,19 +190,37 @@ class Runner:
             store.publish(path, ds)
             return "computed", 0
         tiling = st.template(cfg)
-        if state != "partial":
+        if state == "partial":
+            bad = store.bad_tiles(path)
+            if bad is None:  # unreadable array metadata: start again
+                log.warning("%s: partial store %s is torn: rebuilding it", st.name, path)
+                state = "mismatch"
+            elif bad:
+                log.warning("%s: %d done tiles of %s are damaged: recomputing them", st.name, len(bad), path)
+                store.reopen(path, bad)
+        resumed = state == "partial"
+        if not resumed:
             store.remove(path)
             ds = tiling.dataset
             ds.attrs.update(attrs)
             store.create_template(path, ds, tiling.n_tiles)
-        done = store.done_mask(path)
-        todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
         import dask
 
-        tasks = [
-            dask.delayed(run_tile, pure=False)(st.name, cfg, inputs, path, ij, tiling.window(*ij))
-            for ij in todo
-        ]
-        self.executor.run(tasks)
-        store.mark_complete(path)
-        return ("resumed" if state == "partial" else "computed"), len(todo)
+        n = 0
+        for _attempt in range(3):
+            done = store.done_mask(path)
+            todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
+            tasks = [
+                dask.delayed(run_tile, pure=False)(st.name, cfg, inputs, path, ij, tiling.window(*ij))
+                for ij in todo
+            ]
+            self.executor.run(tasks)
+            n += len(todo)
+            try:
+                store.mark_complete(path)
+                break
+            except store.DamagedTiles as exc:  # changed under us since written: compute them again
+                log.warning("%s: %s", st.name, exc)
+        else:
+            raise store.StoreError(f"store {path}: tiles keep failing their checksums; giving up")
+        return ("resumed" if resumed or repaired else "computed"), n

@@ -10,6 +10,13 @@ Life of a tiled store (see README, "Caching and resumption"):
    was killed half way has no ``done`` mark and is simply written again.
 3. :func:`mark_complete` sets ``complete=True`` once every ``done`` element is True.
 
+Damage detection (README, "Reliability"): each tile task reads its region back and records the
+first 64 bits of the sha256 of every variable's decoded values in ``tile_checksum`` before its
+``done`` mark; the template records ``checksums`` (full sha256 per array) of its coordinates, and
+completion records them for every array. :func:`status` re-hashes a complete store (a truncated,
+undecodable or deleted chunk changes the decoded values: a deleted chunk reads as fill_value) and
+says ``"damaged"``; :func:`bad_tiles` finds which tiles to recompute.
+
 Small stages are written whole by :func:`publish` (temp dir, ``complete=True``, rename).
 Two processes on the same store are serialised by :func:`lock` (a ``<path>.lock`` file created
 with ``O_CREAT | O_EXCL``; a lock whose process has died on this host is broken).
@@ -22,11 +29,14 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import hashlib
 import json
 import os
 import shutil
+import signal
 import socket
+import threading
 import time
 import uuid
 from importlib import metadata
@@ -37,7 +47,16 @@ from .cache import SCHEMA_VERSION
 
 __all__ = [
     "DONE",
+    "CHECKSUM",
+    "KILL_AT_ENV",
+    "ENOSPC_ENV",
     "StoreError",
+    "DamagedTiles",
+    "damage",
+    "bad_tiles",
+    "reopen",
+    "is_tiled",
+    "clear_stale_lock",
     "store_path",
     "provenance",
     "status",
@@ -55,11 +74,213 @@ __all__ = [
 ]
 
 DONE = "done"
+CHECKSUM = "tile_checksum"
+
+# Test hooks (fault injection): SIGKILL this process at a named point ("template": template written
+# in its temp dir, not renamed; "tile": a tile's data written, no checksum/done mark yet; "complete":
+# every tile done and verified, complete=True not yet written; "consolidate": complete=True written
+# to .zattrs, .zmetadata not refreshed; "publish": a whole store written, not renamed),
+# or raise ENOSPC from the tile writer after that many tiles (a full disk).
+KILL_AT_ENV = "WALKBASIN_TEST_KILL_AT"
+ENOSPC_ENV = "WALKBASIN_TEST_ENOSPC_AFTER_TILES"
+_enospc_count = 0
+_enospc_lock = threading.Lock()
+
+
+def _fault(point: str) -> None:
+    if os.environ.get(KILL_AT_ENV) == point:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _maybe_enospc(path: str) -> None:
+    global _enospc_count
+    limit = os.environ.get(ENOSPC_ENV)
+    if not limit:
+        return
+    with _enospc_lock:
+        _enospc_count += 1
+        if _enospc_count > int(limit):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
+
+
 _PACKAGES = ("walkbasin", "numpy", "numba", "scipy", "dask", "distributed", "xarray", "zarr", "hydra-core")
 
 
 class StoreError(RuntimeError):
     """A store that cannot be used (incomplete, foreign key, locked too long)."""
+
+
+class DamagedTiles(StoreError):
+    """Tiles whose stored data no longer match their checksums (their ``done`` marks were cleared)."""
+
+    def __init__(self, path: str, tiles):
+        self.tiles = sorted(tiles)
+        super().__init__(f"store {path}: {len(self.tiles)} tiles damaged, their done marks were cleared")
+
+
+# ---- checksums --------------------------------------------------------------------------------
+
+
+def _digest(a) -> bytes:
+    """sha256 of an array's decoded values (dtype, shape and bytes; object arrays by their text)."""
+    a = np.asarray(a)
+    h = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode())
+    if a.dtype.kind == "O":
+        h.update("\0".join(map(repr, a.ravel().tolist())).encode())
+    else:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.digest()
+
+
+def _tile_sum(a) -> int:
+    return int.from_bytes(_digest(a)[:8], "little")
+
+
+def _group(path: str, mode: str = "r"):
+    import zarr
+
+    # Not the consolidated metadata: the arrays' own, so that what is checked is what is stored.
+    return zarr.open_group(path, mode=mode, zarr_format=2, use_consolidated=False)
+
+
+def _read(arr):
+    """All values of a zarr array, or None where a chunk cannot be read or decoded."""
+    try:
+        return np.asarray(arr[...])
+    except Exception:  # a truncated or garbled chunk: zarr/numcodecs raise various types
+        return None
+
+
+def _array_sums(g, names) -> dict:
+    out = {}
+    for name in names:
+        a = _read(g[name])
+        out[name] = "unreadable" if a is None else _digest(a).hex()
+    return out
+
+
+def _dims(arr) -> list:
+    return list(arr.attrs.get("_ARRAY_DIMENSIONS", []))
+
+
+def _tile_vars(g) -> list[str]:
+    return json.loads(g[CHECKSUM].attrs["variables"])
+
+
+def is_tiled(path: str) -> bool:
+    """A tiled store's template is there (``done`` and ``tile_checksum`` arrays readable)."""
+    try:
+        g = _group(path)
+        return DONE in g and CHECKSUM in g and bool(_tile_vars(g))
+    except Exception:
+        return False
+
+
+def _tile_windows(g, name, n_tiles):
+    arr = g[name]
+    dims = _dims(arr)
+    cy, cx = arr.chunks[-2:]
+    for i in range(n_tiles[0]):
+        for j in range(n_tiles[1]):
+            sel = tuple(
+                slice(i * cy, (i + 1) * cy)
+                if k == len(dims) - 2
+                else slice(j * cx, (j + 1) * cx)
+                if k == len(dims) - 1
+                else slice(None)
+                for k in range(len(dims))
+            )
+            yield (i, j), sel
+
+
+def _tilewise(arr, n_tiles, fill):
+    """``arr`` (one chunk per tile) read tile by tile; an unreadable chunk reads as ``fill``."""
+    a = _read(arr)
+    if a is not None:
+        return a
+    out = np.full(n_tiles + tuple(arr.shape[2:]), fill, dtype=arr.dtype)
+    for i in range(n_tiles[0]):
+        for j in range(n_tiles[1]):
+            with contextlib.suppress(Exception):
+                out[i, j] = arr[i, j]
+    return out
+
+
+def bad_tiles(path: str) -> list[tuple[int, int]] | None:
+    """Tiles marked done whose stored data do not match their ``tile_checksum`` (or do not decode);
+    None where the arrays' metadata cannot be read (the store must be rebuilt)."""
+    try:
+        return _bad_tiles(path)
+    except Exception:  # garbled .zarray/.zattrs of an array, a missing array
+        return None
+
+
+def _bad_tiles(path: str) -> list[tuple[int, int]]:
+    g = _group(path)
+    done = _tilewise(g[DONE], g[DONE].shape, False).astype(bool)
+    n_tiles = done.shape
+    sums = _tilewise(g[CHECKSUM], n_tiles, 0)
+    bad = set()
+    for k, name in enumerate(_tile_vars(g)):
+        arr = g[name]
+        full = _read(arr)
+        for ij, sel in _tile_windows(g, name, n_tiles):
+            if not done[ij] or ij in bad:
+                continue
+            try:
+                tile = full[sel] if full is not None else np.asarray(arr[sel])
+            except Exception:
+                bad.add(ij)
+                continue
+            if _tile_sum(tile) != int(sums[ij][k]):
+                bad.add(ij)
+    return sorted(bad)
+
+
+def damage_outside_tiles(path: str, *, marks: bool = True) -> str | None:
+    """Like :func:`damage`, for the arrays of a tiled store that tiles do not rewrite (coordinates,
+    and with ``marks`` also ``done`` and ``tile_checksum``): damage there means rebuilding, not
+    recomputing a few tiles. A partial store is checked with ``marks=False``."""
+    try:
+        g = _group(path)
+        skip = set(_tile_vars(g)) | (set() if marks else {DONE, CHECKSUM})
+        recorded = dict(g.attrs).get("checksums")
+        if not isinstance(recorded, dict):
+            return "no checksums recorded"
+        names = sorted(n for n, _ in g.arrays() if n not in skip)
+    except Exception as exc:
+        return f"metadata unreadable ({type(exc).__name__})"
+    if any(n not in recorded for n in names):
+        return "arrays without checksums"
+    for name, digest in _array_sums(g, names).items():
+        if digest != recorded[name]:
+            return f"array {name!r}: checksum mismatch"
+    return None
+
+
+def damage(path: str) -> str | None:
+    """Why a store's arrays no longer match the ``checksums`` it recorded (None: they all match).
+
+    A complete store must have a checksum for every array; a partial one for those it has so far.
+    """
+    try:
+        g = _group(path)
+        attrs = dict(g.attrs)
+        names = sorted(n for n, _ in g.arrays())
+    except Exception as exc:  # torn metadata
+        return f"metadata unreadable ({type(exc).__name__})"
+    recorded = attrs.get("checksums")
+    if not isinstance(recorded, dict):
+        return "no checksums recorded"
+    if attrs.get("complete") is True and sorted(recorded) != names:
+        missing = sorted(set(recorded) ^ set(names))
+        return f"arrays {missing} missing or unexpected"
+    got = _array_sums(g, [n for n in names if n in recorded])
+    for name, digest in got.items():
+        if digest != recorded[name]:
+            why = "a chunk does not decode" if digest == "unreadable" else "checksum mismatch"
+            return f"array {name!r}: {why}"
+    return None
 
 
 def store_path(root: str, stage: str, key: str, gamma: float | None) -> str:
@@ -106,14 +327,22 @@ def read_attrs(path: str) -> dict | None:
         return {}
 
 
-def status(path: str, key: str) -> str:
-    """``"missing"``, ``"complete"``, ``"partial"`` (same key, some tiles missing) or ``"mismatch"``."""
+def status(path: str, key: str, code: str | None = None, *, verify: bool = True) -> str:
+    """``"missing"``, ``"complete"``, ``"partial"`` (same key, some tiles missing), ``"mismatch"``
+    (foreign key, other schema or code version, torn) or ``"damaged"`` (complete, but its data no
+    longer match its checksums: see :func:`damage`; only checked with ``verify``)."""
     attrs = read_attrs(path)
     if attrs is None:
         return "mismatch" if os.path.exists(path) else "missing"
     if attrs.get("cache_key") != key or attrs.get("schema_version") != SCHEMA_VERSION:
         return "mismatch"
-    return "complete" if attrs.get("complete") is True else "partial"
+    if code is not None and attrs.get("code_version") != code:
+        return "mismatch"
+    if attrs.get("complete") is not True:
+        return "partial"
+    if verify and damage(path) is not None:
+        return "damaged"
+    return "complete"
 
 
 def remove(path: str) -> None:
@@ -172,18 +401,37 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
             os.remove(lock_path)
 
 
+def clear_stale_lock(path: str) -> None:
+    """Remove ``<path>.lock`` if the process that held it died on this host (tidying after a crash)."""
+    if os.path.exists(path + ".lock"):
+        _break_if_stale(path + ".lock")
+
+
 def _break_if_stale(lock_path: str) -> None:
     try:
         with open(lock_path) as f:
-            host, pid = f.read().split()
+            content = f.read()
+        host, pid = content.split()
     except (FileNotFoundError, ValueError):
         return  # vanished, or being written right now: look again next poll
-    if host == socket.gethostname() and not _pid_alive(int(pid)):
-        # Move it aside first so that two breakers cannot both delete a fresh lock.
-        aside = f"{lock_path}.stale-{uuid.uuid4().hex[:8]}"
-        with contextlib.suppress(FileNotFoundError):
-            os.rename(lock_path, aside)
-            os.remove(aside)
+    if host != socket.gethostname() or _pid_alive(int(pid)):
+        return
+    import fcntl
+
+    # Breakers on this host take turns (flock is released by the kernel if a breaker dies), and each
+    # re-reads the lock under that turn: a fresh lock created after a first breaker removed the
+    # stale one is never removed by a second breaker that had read the stale content.
+    with open(lock_path + ".break", "a") as guard:
+        fcntl.flock(guard, fcntl.LOCK_EX)
+        try:
+            with open(lock_path) as f:
+                if f.read() != content:
+                    return
+            os.remove(lock_path)
+        except FileNotFoundError:
+            return
+        finally:
+            fcntl.flock(guard, fcntl.LOCK_UN)
 
 
 def _tmp_path(path: str) -> str:
@@ -200,61 +448,114 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
     """Write ``template`` (an xarray Dataset whose data variables are dask arrays chunked by tile)
     without computing it, plus an all-False ``done`` mask of ``n_tiles``; atomically (temp + rename)."""
     import dask.array as da
+    import zarr
 
     ds = template.copy()
+    names = sorted(ds.data_vars)
     ds[DONE] = (("tile_y", "tile_x"), da.zeros(n_tiles, dtype=bool, chunks=(1, 1)))
     ds[DONE].attrs.update(long_name="tile written (crash-safe resume marker)", units="1")
+    ds[CHECKSUM] = (
+        ("tile_y", "tile_x", "tile_var"),
+        da.zeros((*n_tiles, len(names)), dtype="uint64", chunks=(1, 1, len(names))),
+    )
+    ds[CHECKSUM].attrs.update(
+        long_name="first 64 bits of the sha256 of each variable's decoded tile values",
+        units="1",
+        variables=json.dumps(names),
+    )
     tmp = _tmp_path(path)
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     try:
         ds.to_zarr(tmp, mode="w", compute=False, consolidated=True, zarr_format=2)
+        g = _group(tmp, "r+")
+        fixed = sorted(n for n, _ in g.arrays() if n not in (*names, DONE, CHECKSUM))
+        g.attrs["checksums"] = _array_sums(g, fixed)  # coordinates: written once, here
+        zarr.consolidate_metadata(tmp, zarr_format=2)
+        _fault("template")
         _rename_into_place(tmp, path)
     finally:
         remove(tmp)
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
-    """Write one tile's data into its region, then (only then) its ``done`` element."""
-    import xarray as xr
-
+    """Write one tile's data into its region, read it back into its checksums, then (only then)
+    set its ``done`` element."""
+    _maybe_enospc(path)
     tile_ds.to_zarr(path, region=region, mode="r+", consolidated=False, zarr_format=2)
+    _fault("tile")
     i, j = tile_index
-    mark = xr.Dataset({DONE: (("tile_y", "tile_x"), np.ones((1, 1), dtype=bool))})
-    mark.to_zarr(
-        path,
-        region={"tile_y": slice(i, i + 1), "tile_x": slice(j, j + 1)},
-        mode="r+",
-        consolidated=False,
-        zarr_format=2,
-    )
+    g = _group(path, "r+")
+    sums = []
+    for name in _tile_vars(g):
+        arr = g[name]
+        sel = tuple(region.get(d, slice(None)) for d in _dims(arr))
+        sums.append(_tile_sum(np.asarray(arr[sel])))
+    g[CHECKSUM][i, j, :] = np.array(sums, dtype=np.uint64)
+    g[DONE][i, j] = True
+
+
+def reopen(path: str, tiles) -> None:
+    """Clear the ``done`` marks of ``tiles`` and set ``complete=False`` (damaged tiles are recomputed)."""
+    import zarr
+
+    g = _group(path, "r+")
+    changing = {*_tile_vars(g), DONE, CHECKSUM}
+    sums = {k: v for k, v in dict(g.attrs.get("checksums") or {}).items() if k not in changing}
+    g.attrs.update({"complete": False, "checksums": sums})  # first: never complete with stale sums
+    zarr.consolidate_metadata(path, zarr_format=2)
+    for i, j in tiles:
+        g[DONE][i, j] = False
 
 
 def done_mask(path: str) -> np.ndarray:
-    """The ``done`` mask of a tiled store (True where the tile's data is in)."""
-    import zarr
-
-    return np.asarray(zarr.open_array(os.path.join(path, DONE), mode="r", zarr_format=2)[:], dtype=bool)
+    """The ``done`` mask of a tiled store (True where the tile's data is in; an unreadable chunk of
+    the mask reads as False: that tile is simply computed again)."""
+    g = _group(path)
+    return np.asarray(_tilewise(g[DONE], g[DONE].shape, False), dtype=bool)
 
 
 def mark_complete(path: str) -> None:
-    """Set ``complete=True`` (after checking every tile is done) and re-consolidate the metadata."""
+    """Set ``complete=True`` and the ``checksums`` of every array, after checking that every tile is
+    done and still matches its checksum; then re-consolidate the metadata.
+
+    Raises :class:`DamagedTiles` (after clearing their ``done`` marks) where a tile's data changed.
+    Both metadata writes are atomic (zarr writes a temp file and renames it); readers go by the
+    consolidated metadata, which says complete only after the last one.
+    """
     import zarr
 
     if not done_mask(path).all():
         raise StoreError(f"store {path} has tiles missing; not marking it complete")
-    g = zarr.open_group(path, mode="r+", zarr_format=2)
-    g.attrs["complete"] = True
+    bad = bad_tiles(path)
+    if bad is None:
+        raise StoreError(f"store {path}: the arrays' metadata cannot be read; not marking it complete")
+    if bad:
+        reopen(path, bad)
+        raise DamagedTiles(path, bad)
+    g = _group(path, "r+")
+    sums = _array_sums(g, sorted(n for n, _ in g.arrays()))
+    _fault("complete")
+    # The one step that completes the store: zarr and xarray read the root attrs from .zattrs
+    # (written atomically); .zmetadata (the arrays' metadata, unchanged here) is refreshed after.
+    g.attrs.update({"checksums": sums, "complete": True})
+    _fault("consolidate")
     zarr.consolidate_metadata(path, zarr_format=2)
 
 
 def publish(path: str, ds) -> None:
     """Write a whole (small, in-memory) dataset as a complete store: temp dir, then rename."""
+    import zarr
+
     ds = ds.copy()
     ds.attrs["complete"] = True
     tmp = _tmp_path(path)
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     try:
         ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2)
+        g = _group(tmp, "r+")
+        g.attrs["checksums"] = _array_sums(g, sorted(n for n, _ in g.arrays()))
+        zarr.consolidate_metadata(tmp, zarr_format=2)
+        _fault("publish")
         _rename_into_place(tmp, path)
     finally:
         remove(tmp)

@@ -5,6 +5,8 @@ basin:   every per-gamma data stage for ``gamma`` (or each of ``experiment.gamma
 crisis:  the sweep over gamma (bifurcation diagram, period doublings, boundary crisis).
 figures: the stores the figures need (computing what is missing), then the figures and the report.
 paper:   basin over the experiment's gammas and grids, crisis, figures.
+metrics-table: the metrics store for ``gamma`` (or each of ``experiment.gammas``) on ``grid``, then
+         ``metrics_table.csv`` / ``.md`` (one row per gamma) in the run directory.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from omegaconf import OmegaConf
 from .grids import load_grid
 from .stages import STAGES
 
-__all__ = ["BASIN_STAGES", "with_overrides", "run_task", "basin", "crisis"]
+__all__ = ["BASIN_STAGES", "with_overrides", "run_task", "basin", "crisis", "metrics_table"]
 
 log = logging.getLogger("pipeline")
 
@@ -68,6 +70,19 @@ def crisis(runner, cfg: dict) -> None:
         log.warning("task=crisis: the sweep stage needs walker.bifurcation, which is not available")
 
 
+def metrics_table(runner, cfg: dict, run_dir: str) -> tuple[str, str]:
+    """Metrics for every gamma (computing what is missing), then the table in ``run_dir``."""
+    from .results import open_path
+    from .stages.metrics import table_rows, write_table
+
+    data = {}
+    for gamma in _gammas(cfg):
+        data[float(gamma)] = open_path(runner.ensure("metrics", with_overrides(cfg, gamma)).path)
+    paths = write_table(table_rows(data), run_dir)
+    log.info("metrics table: %s, %s", *paths)
+    return paths
+
+
 def run_task(cfg, run_dir: str) -> list:
     """Run ``cfg.task`` (a validated DictConfig); returns the :class:`~pipeline.run.Result` list."""
     from .execute import Executor
@@ -82,6 +97,8 @@ def run_task(cfg, run_dir: str) -> list:
             basin(runner, c)
         if task in ("crisis", "paper"):
             crisis(runner, c)
+        if task == "metrics-table":
+            metrics_table(runner, c, run_dir)
         if task in ("figures", "paper"):
             from .stages.figures import draw_all
 

@@ -62,7 +62,10 @@ def test_steps_equal_walker_directly(tmp_path):
     (path,) = _stores(tmp_path / "outputs", "steps")
     ds = xr.open_zarr(path)
     th, dth = ds["theta1"].values, ds["dtheta1"].values
-    steps, th_end, dth_end, fall = walker.count_steps(th, dth, 0.011, 200)
+    # the same early capture as the stage (steps.capture, on by default; radius 0 = plain rule)
+    a = ds.attrs
+    cap = (np.column_stack([a["capture_orbit_theta1"], a["capture_orbit_dtheta1"]]), a["capture_radius"])
+    steps, th_end, dth_end, fall = walker.count_steps(th, dth, 0.011, 200, capture=cap)
     np.testing.assert_array_equal(ds["steps"].values, steps)
     np.testing.assert_array_equal(ds["fall"].values, fall)
     np.testing.assert_array_equal(ds["theta1_end"].values, th_end)

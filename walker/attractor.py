@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .orbits import PeriodicOrbit, periodic_orbit
-from .stride import orbit, stride
+from .orbits import PeriodicOrbit, _check_int, periodic_orbit
+from .stride import _check_gamma, orbit, stride
 
 __all__ = [
     "Attractor",
@@ -130,8 +130,16 @@ def attractor(
     :func:`walker.orbits.periodic_orbit`) plus a perturbation of 1e-6 rad drawn from
     ``numpy.random.default_rng(seed)``. ``max_period``, ``period_tol``: period detection.
 
-    **Returns** an :class:`Attractor`.
+    **Returns** an :class:`Attractor`. Raises ``ValueError`` for a slope outside (0, 0.1), a
+    non-integer or negative ``n_transient``, ``n_samples < 1``, ``max_period < 1`` or a non-finite
+    ``start``.
     """
+    _check_gamma(gamma)
+    n_transient = _check_int("n_transient", n_transient, 0)
+    n_samples = _check_int("n_samples", n_samples, 1)
+    max_period = _check_int("max_period", max_period, 1)
+    if start is not None and not (np.shape(start) == (2,) and np.all(np.isfinite(np.asarray(start, float)))):
+        raise ValueError(f"start must be a finite point (theta1, theta1'), got {start!r}")
     z0 = _default_start(gamma, seed, settings) if start is None else np.asarray(start, dtype=float)
     pts, _, fall = orbit(z0[0], z0[1], gamma, int(n_transient), settings=settings)
     if fall != 0:
@@ -152,9 +160,16 @@ def attractor(
 def perturbed_starts(points, n, noise, seed=None):
     """``n`` points taken evenly from ``points`` ``(m, 2)`` plus Gaussian noise of size ``noise`` (rad).
 
-    Returns an ``(n, 2)`` array; the noise comes from ``numpy.random.default_rng(seed)``.
+    Returns an ``(n, 2)`` array; the noise comes from ``numpy.random.default_rng(seed)``. Raises
+    ``ValueError`` for no points or non-finite ones, ``n`` not an integer >= 0, or ``noise`` not a
+    finite number >= 0.
     """
     z = np.asarray(points, dtype=float).reshape(-1, 2)
+    n = _check_int("n", n, 0)
+    if z.shape[0] == 0 or not np.all(np.isfinite(z)):
+        raise ValueError("points must be a non-empty (m, 2) array of finite points")
+    if not (np.isfinite(noise) and noise >= 0):
+        raise ValueError(f"noise must be a finite number >= 0, got {noise!r}")
     idx = np.linspace(0, z.shape[0] - 1, n).round().astype(int)
     rng = np.random.default_rng(seed)
     return z[idx] + noise * rng.standard_normal((n, 2))

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .attractor import attractor, perturbed_starts
-from .stride import count_steps_serial, orbit, stride
+from .orbits import _check_int, _check_positive
+from .stride import _check_gamma, count_steps_serial, orbit, stride
 
 __all__ = [
     "AttractorSweep",
@@ -106,6 +107,10 @@ def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, m
     gait to start from), is recorded as fallen. **Returns** :class:`AttractorSweep`.
     """
     gammas = np.asarray(gammas, dtype=float).ravel()
+    for g in gammas:
+        _check_gamma(g)
+    n_transient = _check_int("n_transient", n_transient, 0)
+    n_samples = _check_int("n_samples", n_samples, 1)
     g_n = gammas.size
     pts = np.full((g_n, n_samples, 2), np.nan)
     times = np.full((g_n, n_samples), np.nan)
@@ -141,6 +146,7 @@ def escape_times(step, starts, n_max):
     ``step``: map callable (module docstring); ``starts``: ``(m, d)`` or ``(m,)``. Returns int64
     ``(m,)``; a value of ``n_max`` means the orbit had not escaped (censored).
     """
+    n_max = _check_int("n_max", n_max, 0)
     z = np.array(starts, dtype=float)
     if z.ndim == 1:
         z = z[:, None]
@@ -165,10 +171,12 @@ def bisect_crisis(survives, lo, hi, tol):
     """Bisection of a predicate that holds below a crisis and fails above it.
 
     Checks ``survives(lo)`` and ``not survives(hi)`` (``ValueError`` otherwise), then halves the
-    bracket until ``hi - lo <= tol``. **Returns** ``(lo, hi)``.
+    bracket until ``hi - lo <= tol`` (or until it cannot shrink in floating point). **Returns**
+    ``(lo, hi)``; ``ValueError`` for non-finite ends, ``lo >= hi`` or ``tol`` not positive finite.
     """
     lo, hi = float(lo), float(hi)
-    if not lo < hi:
+    tol = _check_positive("tol", tol)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
         raise ValueError(f"need lo < hi, got [{lo}, {hi}]")
     if not survives(lo):
         raise ValueError(f"the predicate fails at the lower end {lo}: not below the crisis")
@@ -176,6 +184,8 @@ def bisect_crisis(survives, lo, hi, tol):
         raise ValueError(f"the predicate holds at the upper end {hi}: not above the crisis")
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:  # tol below the float spacing at the crisis: the bracket cannot shrink
+            break
         if survives(mid):
             lo = mid
         else:
@@ -212,10 +222,11 @@ def transient_lifetimes(gamma, starts, n_max, *, settings=None):
 
     Runs the compiled step counter in chunks of at most 32767 steps, restarting the survivors from
     where they stopped, so ``n_max`` is not limited by its int16 counts."""
+    _check_gamma(gamma)
+    left = _check_int("n_max", n_max, 0)
     z = np.array(starts, dtype=float).reshape(-1, 2)
     total = np.zeros(z.shape[0], dtype=np.int64)
     alive = np.arange(z.shape[0])
-    left = int(n_max)
     while left > 0 and alive.size:
         cap = min(left, _COUNT_CAP)
         steps, th, dth, _ = count_steps_serial(z[alive, 0], z[alive, 1], gamma, cap, settings=settings)
@@ -242,6 +253,9 @@ class EscapePaths:
 def escape_paths(gamma, starts, n_max, n_back=3, *, settings=None):
     """Replay the orbits from ``starts`` ``(m, 2)`` at ``gamma`` (up to ``n_max`` steps) and keep the
     last ``n_back`` points before each fall. **Returns** :class:`EscapePaths`."""
+    _check_gamma(gamma)
+    n_max = _check_int("n_max", n_max, 0)
+    n_back = _check_int("n_back", n_back, 1)
     z = np.asarray(starts, dtype=float).reshape(-1, 2)
     last = np.full((z.shape[0], n_back, 2), np.nan)
     causes = np.zeros(z.shape[0], dtype=int)
@@ -306,6 +320,8 @@ def fit_lifetime_exponent(gammas, mean_lifetimes, gamma_c):
     tau = np.asarray(mean_lifetimes, dtype=float).ravel()
     if g.size != tau.size or g.size < 2:
         raise ValueError("need at least two (gamma, lifetime) pairs of equal length")
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(tau)) and np.isfinite(gamma_c)):
+        raise ValueError("gammas, lifetimes and gamma_c must be finite")
     if np.any(g <= gamma_c) or np.any(tau <= 0):
         raise ValueError("gammas must exceed gamma_c and lifetimes must be positive")
     x = np.log(g - gamma_c)

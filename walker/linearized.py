@@ -164,9 +164,19 @@ def solve(C1, C2, gamma, *, delta_max=DELTA_MAX, scan=DELTA_SCAN):
     roots within ``scan`` of each other (just before a fold) may be skipped as a pair.
 
     **Arguments**: ``C1``, ``C2`` (rad, broadcast arrays or scalars), ``gamma`` (slope, rad).
-    **Returns** a :class:`LinearizedSolution` (floats for scalar input), NaN where no root exists.
+    **Returns** a :class:`LinearizedSolution` (floats for scalar input), NaN where no root exists
+    (and where C1 or C2 is NaN). Raises ``ValueError`` for a slope outside (0, 0.1) or ``delta_max``,
+    ``scan`` not positive finite numbers with ``scan <= delta_max``.
     """
     g = float(gamma)
+    if not (math.isfinite(g) and 0.0 < g < 0.1):
+        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
+    dm, sc = float(delta_max), float(scan)
+    if not (math.isfinite(dm) and math.isfinite(sc) and 0.0 < sc <= dm <= 700.0 and dm / sc <= 1e6):
+        raise ValueError(
+            "need finite 0 < scan <= delta_max <= 700 (exp(Delta) overflows beyond) with at most 1e6 scan "
+            f"points, got scan={scan!r}, delta_max={delta_max!r}"
+        )
     C1b, C2b = np.broadcast_arrays(np.asarray(C1, dtype=float), np.asarray(C2, dtype=float))
     shape = C1b.shape
     out = np.full((7,) + shape, np.nan)
@@ -231,9 +241,9 @@ def segment_pq(gamma=PQ_GAMMA, n=201, *, reading="swapped"):
     number of points, endpoints included, uniform in x. **Returns** ``(theta1_h, dtheta1_h)``
     (rad, rad per unit time), arrays of length n, from the P end x = -0.364 to x = -0.199.
     """
-    if abs(float(gamma) - PQ_GAMMA) > 1e-12:
+    if not abs(float(gamma) - PQ_GAMMA) <= 1e-12:  # NaN too
         raise ValueError(f"the paper defines PQ only at gamma = {PQ_GAMMA}, got {gamma!r}")
-    if not (isinstance(n, (int, np.integer)) and n >= 2):
+    if isinstance(n, bool) or not (isinstance(n, (int, np.integer)) and n >= 2):
         raise ValueError(f"n must be an integer >= 2, got {n!r}")
     x = np.linspace(PQ_THETA1[0], PQ_THETA1[1], int(n))
     y = PQ_SLOPE * x + PQ_INTERCEPT

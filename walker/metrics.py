@@ -189,8 +189,10 @@ def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None):
     the boundary is ``2 - alpha`` (phase-space dimension 2).
 
     **Returns** :class:`UncertaintyFit` ``(alpha, stderr, eps, f, fit_range)``. With fewer than 3
-    fit points ``stderr`` is NaN.
+    fit points ``stderr`` is NaN. Raises ``ValueError`` where ``dx`` is not a positive finite number.
     """
+    if not (np.isfinite(dx) and dx > 0):
+        raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}")
     labels = np.asarray(labels)
     ks = default_ks(labels.shape) if ks is None else np.unique(np.asarray(ks, dtype=int))
     f = uncertainty_fraction(labels, ks)
@@ -276,8 +278,8 @@ def step_classes(steps, in_basin, n_classes):
     steps = np.asarray(steps)
     in_basin = np.asarray(in_basin, dtype=bool)
     K = int(n_classes)
-    if K < 0:
-        raise ValueError("n_classes must be >= 0")
+    if not 0 <= K <= 32766:  # labels are int16, K + 1 included
+        raise ValueError(f"n_classes must be in [0, 32766], got {n_classes!r}")
     lab = np.minimum(steps, K).astype(np.int16)
     return np.where(in_basin, np.int16(K + 1), lab).astype(np.int16)
 
@@ -298,6 +300,10 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     no cell of the set), ``offset_min``, ``offset_max``, ``count``.
     """
     _check_frame(frame)
+    if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
+        raise ValueError(f"n_bins must be an integer >= 1, got {n_bins!r}")
+    if not (np.isfinite(gamma) and 0.0 < gamma < 0.1):
+        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
     mask = _check_grid(mask, x, y).astype(bool)
     g = float(gamma)
     T1, D1 = _section_coords(x, y, frame)
@@ -353,7 +359,8 @@ def distance_to_complement(points_theta1, points_dtheta1, mask, theta1_grid, dth
     frame); two 1-D arrays are taken as the axes ``x = theta1`` (columns), ``y = theta1'`` (rows) of
     a section-frame grid. Distances are Euclidean in (theta1, theta1') to cell *centres*, so they resolve the
     boundary to about half a cell. Uses a k-d tree over the complement's cells.
-    Returns :class:`NearestComplement` with the broadcast shape of the points.
+    Returns :class:`NearestComplement` with the broadcast shape of the points (distance inf, the
+    rest NaN / -1, where the mask has no cell outside it). Raises ``ValueError`` for non-finite points.
     """
     from scipy.spatial import cKDTree
 
@@ -369,13 +376,20 @@ def distance_to_complement(points_theta1, points_dtheta1, mask, theta1_grid, dth
         np.asarray(points_theta1, dtype=float), np.asarray(points_dtheta1, dtype=float)
     )
     shape = pt.shape
+    if not (np.all(np.isfinite(pt)) and np.all(np.isfinite(pd))):
+        raise ValueError("points_theta1 and points_dtheta1 must be finite (NaN or inf given)")
     rows, cols = np.nonzero(~mask)
     if rows.size == 0:
         nan = np.full(shape, np.nan)
         neg = np.full(shape, -1, dtype=np.intp)
         return NearestComplement(np.full(shape, np.inf), nan, nan.copy(), neg, neg.copy())
     cand = np.column_stack([tg[rows, cols], dg[rows, cols]])
-    dist, k = cKDTree(cand).query(np.column_stack([pt.ravel(), pd.ravel()]))
+    query = np.column_stack([pt.ravel(), pd.ravel()])
+    dist, k = cKDTree(cand).query(query)
+    miss = k >= cand.shape[0]  # the squared distance overflowed (a point ~1e154 away): brute force
+    if miss.any():
+        dd = np.hypot(query[miss, None, 0] - cand[None, :, 0], query[miss, None, 1] - cand[None, :, 1])
+        k[miss], dist[miss] = dd.argmin(axis=1), dd.min(axis=1)
     r, c = rows[k], cols[k]
     return NearestComplement(
         dist.reshape(shape),

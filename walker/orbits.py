@@ -32,7 +32,22 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .stride import stride
+from .stride import _check_gamma, stride
+
+
+def _check_int(name, value, lo):
+    """``value`` as an int >= ``lo`` (bools and non-integral numbers refused): ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
+    return int(value)
+
+
+def _check_positive(name, value):
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return v
+
 
 __all__ = [
     "PeriodicOrbit",
@@ -134,7 +149,11 @@ def iterate_map(points, gamma, n, *, settings=None):
     **Returns** ``(end, step_times, fell)``: ``end`` ``(m, 2)`` (NaN where the walker fell),
     ``step_times`` ``(m, n)`` (NaN after a fall), ``fell`` ``(m,)`` bool.
     """
+    n = _check_int("n", n, 0)
+    _check_gamma(gamma)
     z = np.array(points, dtype=float).reshape(-1, 2)
+    if not np.all(np.isfinite(z)):
+        raise ValueError("theta1 and dtheta1 must be finite (NaN or inf given)")
     times = np.full((z.shape[0], n), np.nan)
     fell = np.zeros(z.shape[0], dtype=bool)
     for k in range(n):
@@ -157,6 +176,9 @@ def map_jacobian(z, gamma, period=1, *, h=FD_STEP, settings=None):
     Richardson-extrapolated central differences with steps ``h`` and ``h/2`` (module docstring).
     Returns NaN entries when a perturbed point falls within ``period`` steps.
     """
+    _check_gamma(gamma)
+    period = _check_int("period", period, 1)
+    h = _check_positive("h", h)
     z = np.asarray(z, dtype=float)
     eye = np.eye(2)
     offsets = np.concatenate([s * hh * eye for hh in (h, 0.5 * h) for s in (1.0, -1.0)])
@@ -267,9 +289,9 @@ def periodic_orbit(gamma, period=1, guess=None, *, settings=None, tol=1e-13):
     **Returns** a :class:`PeriodicOrbit`. Raises ``ValueError`` when Newton fails (a fall, or no
     convergence within 40 iterations).
     """
-    period = int(period)
-    if period < 1:
-        raise ValueError(f"period must be >= 1, got {period}")
+    _check_gamma(gamma)
+    period = _check_int("period", period, 1)
+    _check_positive("tol", tol)
     if guess is None:
         if period == 1:
             z0 = _long_gait_point(gamma, tol, settings)
@@ -311,6 +333,11 @@ def continue_orbits(gammas, period=1, start=None, *, settings=None, tol=1e-13):
     extrapolation of the last two converged solutions. **Returns** an :class:`OrbitBranch`.
     """
     gammas = np.asarray(gammas, dtype=float).ravel()
+    if gammas.size == 0:
+        raise ValueError("gammas must hold at least one slope")
+    for g in gammas:
+        _check_gamma(g)
+    period = _check_int("period", period, 1)
     n = gammas.size
     pts = np.full((n, period, 2), np.nan)
     times = np.full((n, period), np.nan)
@@ -376,6 +403,10 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
     defaults. Raises ``ValueError`` unless the flip function changes sign on the bracket.
     **Returns** a :class:`PeriodDoubling`.
     """
+    lo_, hi_ = _check_gamma(gamma_lo), _check_gamma(gamma_hi)
+    if not lo_ < hi_:
+        raise ValueError(f"need gamma_lo < gamma_hi, got [{gamma_lo!r}, {gamma_hi!r}]")
+    period = _check_int("period", period, 1)
     if isinstance(start, PeriodicOrbit) and start.gamma == gamma_lo and start.period == period:
         orb = start
     else:
@@ -443,6 +474,9 @@ def period_doubling_cascade(n=3, *, gamma_start=0.0145, settings=None, tol=1e-13
     interval past the flip (1e-4 past the first), seeded by :func:`_doubled_orbit`.
     **Returns** a :class:`Cascade`.
     """
+    n = _check_int("n", n, 0)
+    _check_gamma(gamma_start)
+    _check_positive("first_scan_step", first_scan_step)
     orbit = periodic_orbit(gamma_start, 1, settings=settings, tol=tol)
     flips = []
     dg = first_scan_step

@@ -1,7 +1,8 @@
 """Measures of D and B over gamma, from one ``metrics`` store per gamma (grid "rotated").
 
 Each store reads: scalars (0-d variables or attrs) ``area_D``, ``area_B`` (section coordinates,
-rad^2/time), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``,
+rad^2/time; optional ``area_D_err``, ``area_B_err``, and ``area_S`` over dim ``n``), ``S_b``, ``S_bb``
+(optional: basin entropies), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``,
 ``f_prefactor`` (fit f = f_prefactor * eps ** alpha); dim ``eps`` with ``f_eps`` (fraction of
 eps-uncertain points); dim ``v`` (theta1 - theta1') with ``width_D``, ``width_B`` (widths along
 theta1 + theta1' of D and B at that v).
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 
-from .base import FigureSpec, Need, new_figure, scalar
+from .base import COLOR_S, FigureSpec, Need, new_figure, scalar
 
 METRICS_GAMMAS = (0.011, 0.016, 0.0178, 0.0187, 0.019, 0.01903)
 NEEDS = tuple(Need("metrics", g, "rotated") for g in METRICS_GAMMAS)
@@ -28,23 +29,46 @@ def _colors(n):
     return [cmap(0.85 * i / max(n - 1, 1)) for i in range(n)]
 
 
+def _err(d, name):
+    return scalar(d, name + "_err", 0.0) if (name + "_err") in d.variables else 0.0
+
+
 def areas_alpha(data):
-    """Areas of D and B (section coordinates) and the uncertainty exponent alpha versus gamma."""
+    """Areas of D, B, S^-n(D) (section coordinates, with their grid-convergence errors), the
+    uncertainty exponent alpha and the boundary basin entropy S_bb versus gamma."""
     st = _stores(data)
     g = np.array([t[0] for t in st])
-    fig = new_figure(7.0, 6.0)
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    ax1.plot(g, [scalar(d, "area_D") for _, d in st], "o-", color="#e07070", label=r"area of $D$")
-    ax1.plot(g, [scalar(d, "area_B") for _, d in st], "s-", color="#9b0d0d", label=r"area of $B$")
+    has_sbb = any("S_bb" in d.variables for _, d in st)
+    fig = new_figure(7.0, 8.0 if has_sbb else 6.0)
+    axes = fig.subplots(3 if has_sbb else 2, 1, sharex=True)
+    ax1, ax2 = axes[0], axes[1]
+    for name, mark, color, label in (
+        ("area_D", "o-", "#e07070", r"$D$"),
+        ("area_B", "s-", "#9b0d0d", r"$B$"),
+    ):
+        vals = [scalar(d, name) for _, d in st]
+        errs = [_err(d, name) for _, d in st]
+        ax1.errorbar(g, vals, yerr=errs, fmt=mark, color=color, capsize=3, label=label)
+    ns = sorted({int(n) for _, d in st if "area_S" in d.variables for n in d["n"].values})
+    for n in [n for n in ns if n in COLOR_S]:
+        vals = [float(d["area_S"].sel(n=n)) if "area_S" in d.variables else np.nan for _, d in st]
+        ax1.plot(g, vals, "^--", color=COLOR_S[n], ms=4, label=rf"$S^{{-{n}}}(D)$")
     ax1.set_yscale("log")
     ax1.set_ylabel(r"area in $(\theta_1, \dot\theta_1)$")
     ax1.legend(loc="best", fontsize=8)
     alpha = np.array([scalar(d, "alpha") for _, d in st])
     err = np.array([scalar(d, "alpha_stderr", 0.0) for _, d in st])
     ax2.errorbar(g, alpha, yerr=np.nan_to_num(err), fmt="o-", color="k", capsize=3, label=r"$\alpha$")
-    ax2.set_xlabel(r"$\gamma$")
     ax2.set_ylabel(r"uncertainty exponent $\alpha$")
     ax2.legend(loc="best", fontsize=8)
+    if has_sbb:
+        ax3 = axes[2]
+        ax3.plot(g, [scalar(d, "S_bb") for _, d in st], "o-", color="#2b5fb4", label=r"$S_{bb}$")
+        ax3.plot(g, [scalar(d, "S_b") for _, d in st], "s--", color="#888888", label=r"$S_b$")
+        ax3.axhline(np.log(2.0), color="k", lw=0.8, ls=":", label=r"$\ln 2$ (fractal test)")
+        ax3.set_ylabel("basin entropy (nat)")
+        ax3.legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel(r"$\gamma$")
     return fig
 
 
@@ -87,8 +111,9 @@ def widths(data):
 SPECS = [
     FigureSpec(
         name="metrics_areas_alpha",
-        caption="Areas of the domain D and the basin B in section coordinates (theta1, theta1'), and the "
-        "uncertainty exponent alpha of the boundary of B, versus gamma.",
+        caption="Areas of the domain D, the basin B (with grid-convergence errors) and S^-n(D) in section "
+        "coordinates (theta1, theta1'), the uncertainty exponent alpha of the boundary of B, and the "
+        "(boundary) basin entropy with the ln 2 fractal test, versus gamma.",
         needs=NEEDS,
         draw=areas_alpha,
     ),

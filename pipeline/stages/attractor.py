@@ -26,6 +26,7 @@ def build(cfg: dict, inputs: dict):
     orb = res.orbit
     mult = np.asarray(orb.multipliers if orb is not None else [], dtype=complex)
     opts = np.asarray(orb.points if orb is not None else np.empty((0, 2)), dtype=float)
+    jac = np.asarray(orb.jacobian if orb is not None else np.empty((0, 0)), dtype=float)
     return xr.Dataset(
         {
             "theta1": ("sample", pts[:, 0], {"units": "rad", "long_name": "theta1 of the attractor sample"}),
@@ -48,6 +49,8 @@ def build(cfg: dict, inputs: dict):
             "multipliers_imag": mult.imag.tolist(),
             "orbit_theta1": opts[:, 0].tolist(),
             "orbit_dtheta1": opts[:, 1].tolist(),
+            # 2x2 Jacobian of S^period at the first orbit point, row-major ([] when not periodic)
+            "orbit_jacobian": jac.ravel().tolist(),
             "stable": bool(orb.stable) if orb is not None else False,
             "n_transient": a["n_transient"],
             "seed": a["seed"],

@@ -1,8 +1,51 @@
-"""metrics: areas of D and B, uncertainty exponent of the boundary of B, widths across W^cs."""
+"""metrics: numbers for "thin and fractal-like" from one steps store (areas, alpha, basin entropy, widths).
+
+Per gamma (on the steps store's grid), all from :mod:`walker.metrics`:
+
+- **areas** (section coordinates, rad^2 / sqrt(l/g)) of D (steps >= 1), B (``in_basin``) and
+  S^-n(D) (steps >= n + 1, n = 1..``metrics.n_preimages``), each with a grid-convergence error
+  ``|A_h - A_2h|``: ``A_2h`` is the area counted on the every-2nd-point subgrid of the same store
+  (same window, spacing 2h; ``walker.metrics.area_with_error`` without extrapolation);
+- the **uncertainty exponent** alpha of the boundary of B (two colours: B / not B; shifts of
+  ``walker.metrics.default_ks`` pixels, least-squares fit of log f on log eps over every shift with
+  f > 0; the fit interval ``fit_range`` in eps and pixels), its standard error and the box-counting
+  dimension ``2 - alpha``;
+- the **basin entropy** S_b and boundary basin entropy S_bb (Daza et al. 2016) on boxes of
+  ``metrics.entropy_box`` points, with labels ``walker.metrics.step_classes(steps, in_basin, K)``,
+  K = ``metrics.n_classes``: ``k`` = falls after k steps (k = 0..K-1), ``K`` = falls after >= K
+  steps, ``K + 1`` = in B; ``fractal`` = S_bb > ln 2 (Daza's sufficient test for a fractal boundary);
+- the **widths** of D and of B across W^cs along it (``walker.metrics.width_profile``, ``n_bins``
+  bins in theta1, reported against v = theta1 - theta1' on W^cs).
+
+A JSON copy of the scalars is written next to the store (``<store>.summary.json``);
+:func:`table_rows` / :func:`write_table` make the cross-gamma table of ``task=metrics-table``.
+"""
 
 from __future__ import annotations
 
+import math
+
 from .base import Stage
+
+CLASS_NOTE = (
+    "step_classes(steps, in_basin, K): label k = falls after k steps (k = 0..K-1), K = falls after "
+    ">= K steps, K + 1 = in B"
+)
+ERROR_NOTE = "area error = |A_h - A_2h|, A_2h counted on the every-2nd-point subgrid of the same grid"
+TABLE_COLUMNS = (
+    "gamma",
+    "grid",
+    "area_D",
+    "area_D_err",
+    "area_B",
+    "area_B_err",
+    "alpha",
+    "alpha_stderr",
+    "dimension",
+    "S_b",
+    "S_bb",
+    "fractal",
+)
 
 
 def _available() -> bool:
@@ -13,56 +56,186 @@ def _available() -> bool:
     return True
 
 
-def build(cfg: dict, inputs: dict):
+def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
+    """Every number of the store from plain arrays (``steps``, ``in_basin`` on the grid ``x``, ``y``)."""
     import numpy as np
-    import xarray as xr
 
     import walker
     from walker import metrics as wm
+
+    steps = np.asarray(steps)
+    in_b = np.asarray(in_basin, dtype=bool)
+
+    def area(mask):
+        return wm.area_with_error(mask, x, y, mask[::2, ::2], x[::2], y[::2], frame)
+
+    n_pre = int(m["n_preimages"])
+    a_d, e_d = area(steps >= 1)
+    a_b, e_b = area(in_b)
+    pre = [area(steps >= n + 1) for n in range(1, n_pre + 1)]
+    ks = wm.default_ks(in_b.shape)
+    try:
+        fit = wm.uncertainty_exponent(in_b, float(x[1] - x[0]), ks)
+    except ValueError:  # B empty or without boundary on this grid: no exponent
+        f = wm.uncertainty_fraction(in_b, ks)
+        fit = wm.UncertaintyFit(math.nan, math.nan, ks * float(x[1] - x[0]), f, (math.nan, math.nan))
+    ok = fit.f > 0
+    pref = (
+        float(np.exp(np.mean(np.log(fit.f[ok]) - fit.alpha * np.log(fit.eps[ok]))))
+        if ok.any() and math.isfinite(fit.alpha)
+        else math.nan
+    )
+    k_used = ks[ok] if ok.any() else np.array([0])
+    ent = wm.basin_entropy(wm.step_classes(steps, in_b, int(m["n_classes"])), int(m["entropy_box"]))
+    wd = wm.width_profile(steps >= 1, x, y, frame, gamma, int(m["n_bins"]))
+    wb = wm.width_profile(in_b, x, y, frame, gamma, int(m["n_bins"]))
+    return {
+        "area_D": a_d,
+        "area_D_err": e_d,
+        "area_B": a_b,
+        "area_B_err": e_b,
+        "n": np.arange(1, n_pre + 1),
+        "area_S": np.array([p[0] for p in pre], dtype=float),
+        "area_S_err": np.array([p[1] for p in pre], dtype=float),
+        "fit": fit,
+        "fit_k": (int(k_used.min()), int(k_used.max())),
+        "f_prefactor": pref,
+        "entropy": ent,
+        "width_D": wd,
+        "width_B": wb,
+        "v": wd["theta1"] - walker.wcs(wd["theta1"], gamma),
+    }
+
+
+def build(cfg: dict, inputs: dict):
+    import xarray as xr
 
     from ..results import open_path
 
     ds = open_path(inputs["steps"])
     x, y, frame = ds["x"].values, ds["y"].values, ds.attrs["frame"]
-    in_d = ds["steps"].values >= 1
-    in_b = ds["in_basin"].values.astype(bool)
-    fit = wm.uncertainty_exponent(in_b, float(x[1] - x[0]))
-    n_bins = cfg["metrics"]["n_bins"]
-    wd = wm.width_profile(in_d, x, y, frame, cfg["gamma"], n_bins)
-    wb = wm.width_profile(in_b, x, y, frame, cfg["gamma"], n_bins)
-    # Position along W^cs as v = theta1 - theta1' on the curve (what the figures plot against).
-    v = wd["theta1"] - walker.wcs(wd["theta1"], cfg["gamma"])
-    pref = float(np.exp(np.mean(np.log(fit.f[fit.f > 0]) - fit.alpha * np.log(fit.eps[fit.f > 0]))))
+    r = measure(ds["steps"].values, ds["in_basin"].values, x, y, frame, cfg["gamma"], cfg["metrics"])
+    fit, ent = r["fit"], r["entropy"]
+    area_u = "rad^2 / sqrt(l/g)"
+
+    def v0(val, units, long_name):
+        return ((), val, {"units": units, "long_name": long_name})
+
     return xr.Dataset(
         {
-            "area_D": (
-                (),
-                wm.area(in_d, x, y, frame),
-                {"units": "rad^2 / sqrt(l/g)", "long_name": "area of D"},
-            ),
-            "area_B": (
-                (),
-                wm.area(in_b, x, y, frame),
-                {"units": "rad^2 / sqrt(l/g)", "long_name": "area of B"},
-            ),
-            "alpha": (
-                (),
-                fit.alpha,
-                {"units": "1", "long_name": "uncertainty exponent of the boundary of B"},
-            ),
-            "alpha_stderr": ((), fit.stderr, {"units": "1", "long_name": "standard error of alpha"}),
-            "f_prefactor": ((), pref, {"units": "1", "long_name": "prefactor of f = prefactor eps^alpha"}),
+            "area_D": v0(r["area_D"], area_u, "area of D (section coordinates)"),
+            "area_D_err": v0(r["area_D_err"], area_u, "grid-convergence error of area_D (see error_rule)"),
+            "area_B": v0(r["area_B"], area_u, "area of B (section coordinates)"),
+            "area_B_err": v0(r["area_B_err"], area_u, "grid-convergence error of area_B (see error_rule)"),
+            "area_S": ("n", r["area_S"], {"units": area_u, "long_name": "area of S^-n(D) (steps >= n + 1)"}),
+            "area_S_err": ("n", r["area_S_err"], {"units": area_u, "long_name": "error of area_S"}),
+            "alpha": v0(fit.alpha, "1", "uncertainty exponent of the boundary of B"),
+            "alpha_stderr": v0(fit.stderr, "1", "standard error of alpha (least squares)"),
+            "dimension": v0(fit.dimension, "1", "box-counting dimension of the boundary of B, 2 - alpha"),
+            "f_prefactor": v0(r["f_prefactor"], "1", "prefactor of f = prefactor eps^alpha"),
             "f_eps": ("eps", fit.f, {"units": "1", "long_name": "fraction of eps-uncertain points of B"}),
-            "width_D": ("v", wd["width"], {"units": "rad", "long_name": "width of D across W^cs"}),
-            "width_B": ("v", wb["width"], {"units": "rad", "long_name": "width of B across W^cs"}),
+            "S_b": v0(ent.S_b, "nat", "basin entropy (labels: see entropy_classes)"),
+            "S_bb": v0(ent.S_bb, "nat", "boundary basin entropy"),
+            "fractal": v0(ent.fractal, "1", "S_bb > ln 2 (sufficient test for a fractal boundary)"),
+            "width_D": ("v", r["width_D"]["width"], {"units": "rad", "long_name": "width of D across W^cs"}),
+            "width_B": ("v", r["width_B"]["width"], {"units": "rad", "long_name": "width of B across W^cs"}),
+            "extent_D": (
+                "v",
+                r["width_D"]["extent"],
+                {"units": "rad", "long_name": "extent of D across W^cs"},
+            ),
+            "extent_B": (
+                "v",
+                r["width_B"]["extent"],
+                {"units": "rad", "long_name": "extent of B across W^cs"},
+            ),
         },
         coords={
-            "eps": ("eps", fit.eps, {"units": "rad", "long_name": "shift eps (grid x units)"}),
-            "v": ("v", v, {"units": "rad", "long_name": "v = theta1 - theta1' along W^cs"}),
-            "theta1_bin": ("v", wd["theta1"], {"units": "rad", "long_name": "theta1 of the bin centre"}),
+            "n": ("n", r["n"], {"units": "1", "long_name": "pre-image order n of S^-n(D)"}),
+            "eps": ("eps", fit.eps, {"units": "rad", "long_name": "shift eps (k grid spacings along x)"}),
+            "v": ("v", r["v"], {"units": "rad", "long_name": "v = theta1 - theta1' along W^cs"}),
+            "theta1_bin": (
+                "v",
+                r["width_D"]["theta1"],
+                {"units": "rad", "long_name": "theta1 of the bin centre"},
+            ),
         },
-        attrs={"fit_range": list(fit.fit_range), "frame": frame},
+        attrs={
+            "frame": frame,
+            "grid_shape": [int(s) for s in ds["steps"].shape],
+            "fit_range": list(fit.fit_range),
+            "fit_k": list(r["fit_k"]),
+            "error_rule": ERROR_NOTE,
+            "entropy_classes": CLASS_NOTE,
+            "n_classes": int(cfg["metrics"]["n_classes"]),
+            "entropy_box": int(cfg["metrics"]["entropy_box"]),
+            "n_boxes": ent.n_boxes,
+            "n_boundary_boxes": ent.n_boundary_boxes,
+            "ln2": math.log(2.0),
+        },
     )
+
+
+def _json_float(v) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None  # JSON has no NaN
+
+
+def summary(ds) -> dict:
+    """The scalars of a metrics store (JSON next to it)."""
+    out = {"gamma": float(ds.attrs.get("gamma", math.nan)), "grid_shape": ds.attrs.get("grid_shape")}
+    for name, var in ds.data_vars.items():
+        if var.ndim == 0:
+            val = var.values.item()
+            out[name] = bool(val) if isinstance(val, bool) else _json_float(val)
+    if "area_S" in ds:
+        for name in ("area_S", "area_S_err"):
+            out[name] = {
+                str(int(n)): _json_float(a) for n, a in zip(ds["n"].values, ds[name].values, strict=True)
+            }
+    for k in ("fit_range", "fit_k", "n_boxes", "n_boundary_boxes", "error_rule", "entropy_classes"):
+        if k in ds.attrs:
+            out[k] = ds.attrs[k]
+    return out
+
+
+def table_rows(datasets: dict) -> list[dict]:
+    """One row (:data:`TABLE_COLUMNS`) per metrics store; ``datasets``: gamma -> dataset."""
+    rows = []
+    for gamma in sorted(datasets):
+        ds = datasets[gamma]
+        shape = "x".join(str(n) for n in ds.attrs.get("grid_shape", []))
+        row = {"gamma": float(gamma), "grid": f"{ds.attrs.get('frame', '')} {shape}".strip()}
+        for col in TABLE_COLUMNS[2:]:
+            row[col] = ds[col].values.item() if col in ds else math.nan
+        rows.append(row)
+    return rows
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def write_table(rows: list[dict], outdir) -> tuple[str, str]:
+    """``metrics_table.csv`` and ``metrics_table.md`` in ``outdir``; returns both paths."""
+    import csv
+    import os
+
+    os.makedirs(outdir, exist_ok=True)
+    csv_path, md_path = os.path.join(outdir, "metrics_table.csv"), os.path.join(outdir, "metrics_table.md")
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=TABLE_COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| " + " | ".join(TABLE_COLUMNS) + " |", "|" + "---|" * len(TABLE_COLUMNS)]
+    lines += ["| " + " | ".join(_fmt(r[c]) for c in TABLE_COLUMNS) + " |" for r in rows]
+    with open(md_path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return csv_path, md_path
 
 
 STAGE = Stage(
@@ -72,6 +245,7 @@ STAGE = Stage(
     needs=("steps",),
     build=build,
     available=_available,
+    summary=summary,
 )
 
-__all__ = ["STAGE", "build"]
+__all__ = ["STAGE", "TABLE_COLUMNS", "build", "measure", "summary", "table_rows", "write_table"]

@@ -1,4 +1,13 @@
-"""steps: steps taken before falling from every grid point of T(H), D, S^-n(D) and B (data contract)."""
+"""steps: steps taken before falling from every grid point of T(H), D, S^-n(D) and B (data contract).
+
+Two options make it cheaper without changing ``steps``/``fall``/``in_basin`` where they are safe:
+
+- ``steps.capture`` (default on): early capture near the attractor stage's stable periodic orbit
+  (``walker.count_steps_serial(..., capture=(points, radius))``, radius from
+  ``walker.capture_radius(jacobian, steps.capture_scale)``); no effect when the attractor is not a
+  stable periodic orbit (radius 0). ``steps.capture=false`` is the paper's plain rule.
+- ``grid.refine > 1``: boundary refinement inside each tile (:mod:`pipeline.refine`).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +16,53 @@ import json
 from .. import grids
 from .base import Stage, Tiling
 
+CAPTURE_RULE = (
+    "an orbit within capture_radius of a point of the stable periodic orbit (orbit_theta1, "
+    "orbit_dtheta1) is counted as walking n_max steps; its end state is that orbit point at the phase "
+    "of step n_max (walker.count_steps capture)"
+)
+
+
+def capture_spec(cfg: dict, attractor_attrs: dict | None) -> dict:
+    """Early-capture parameters from the attractor store's attrs: ``points`` ((p, 2) list),
+    ``radius`` (0 = no capture: capture off, no stable periodic orbit, or no Jacobian stored)."""
+    import numpy as np
+
+    import walker
+
+    s = cfg["steps"]
+    if not s["capture"] or not attractor_attrs:
+        return {"points": [], "radius": 0.0, "period": 0}
+    a = attractor_attrs
+    pts = np.column_stack([a.get("orbit_theta1", []), a.get("orbit_dtheta1", [])]).reshape(-1, 2)
+    jac = np.asarray(a.get("orbit_jacobian", []), dtype=float)
+    ok = bool(a.get("stable")) and not bool(a.get("fell")) and int(a.get("period", 0)) > 0
+    if not ok or jac.size != 4 or pts.shape[0] == 0:
+        return {"points": [], "radius": 0.0, "period": 0}
+    r = walker.capture_radius(jac.reshape(2, 2), float(s["capture_scale"]))
+    if not r > 0:
+        return {"points": [], "radius": 0.0, "period": 0}
+    return {"points": pts.tolist(), "radius": float(r), "period": int(pts.shape[0])}
+
+
+def _attractor_attrs(path: str | None) -> dict | None:
+    from .. import store
+
+    return store.read_attrs(path) if path else None
+
+
+def _capture_inputs(cfg: dict) -> dict:
+    # The attractor store is an input only when capture is on (so capture=false keys stay as before).
+    return {"attractor": ("attractor", cfg)} if cfg["steps"]["capture"] else {}
+
+
+REFINE_RULE = (
+    "boundary refinement (pipeline.refine): the kernel ran on every refine-th row and column and on "
+    "every point whose coarse cell's block of (2 refine_margin + 2)^2 samples disagrees in steps or "
+    "fall; other points (computed=False) carry the block's label; their end state is the start point "
+    "(steps == 0), the corner sample's (steps == n_max, all samples within 1e-12) or NaN (0 < steps "
+    "< n_max)"
+)
 BASIN_RULE = "in_basin = steps == n_max (walked n_max steps, hence also basin_check: the two counts agree)"
 
 
@@ -25,6 +81,12 @@ def template(cfg: dict) -> Tiling:
             {"units": units, "long_name": long_name, **extra},
         )
 
+    cap = {"points": [], "radius": 0.0, "period": 0}
+    if s["capture"]:
+        from ..run import stage_path  # the runner has made the attractor store before this template
+
+        cap = capture_spec(cfg, _attractor_attrs(stage_path("attractor", cfg)))
+    pts = cap["points"]
     ds = xr.Dataset(
         {
             "steps": var("int16", "1", "steps taken before falling, capped at n_max"),
@@ -35,6 +97,11 @@ def template(cfg: dict) -> Tiling:
             "dtheta1_end": var("float64", "rad / sqrt(l/g)", "theta1' where the orbit stopped or was capped"),
             "in_basin": var("bool", "1", "in the basin B (paper's rule, see basin_rule)"),
             "survived_check": var("bool", "1", "walked at least basin_check steps"),
+            "computed": var(
+                "bool",
+                "1",
+                "the kernel ran for this point (False: filled by boundary refinement, see refine_rule)",
+            ),
         },
         coords=grids.coords(g),
         attrs={
@@ -45,21 +112,53 @@ def template(cfg: dict) -> Tiling:
             "fall_codes": json.dumps({str(k): v for k, v in walker.FALL_CAUSES.items()}),
             "integrator": json.dumps(cfg["integrator"], sort_keys=True),
             "t_max": cfg["integrator"]["t_max"],
+            "capture": bool(s["capture"]),
+            "capture_scale": float(s["capture_scale"]),
+            "capture_radius": cap["radius"],
+            "capture_period": cap["period"],
+            "capture_orbit_theta1": [p[0] for p in pts],
+            "capture_orbit_dtheta1": [p[1] for p in pts],
+            "capture_rule": CAPTURE_RULE if cap["radius"] > 0 else "no capture (plain rule)",
+            "refine": int(g["refine"]),
+            "refine_margin": int(g["refine_margin"]) if g["refine"] > 1 else 0,
+            "refine_rule": REFINE_RULE if g["refine"] > 1 else "off: every point computed",
         },
     )
     return Tiling(ds, ("y", "x"), tuple(chunk))
 
 
 def tile(cfg: dict, inputs: dict, window: dict):
+    import numpy as np
     import xarray as xr
 
     import walker
 
-    th, dth = grids.points(cfg["grid"], window)
-    n_max = cfg["steps"]["n_max"]
-    steps, th_end, dth_end, fall = walker.count_steps_serial(
-        th, dth, cfg["gamma"], n_max, settings=grids.settings(cfg["integrator"])
-    )
+    from ..refine import refine_tile
+
+    g, n_max = cfg["grid"], cfg["steps"]["n_max"]
+    cap = capture_spec(cfg, _attractor_attrs(inputs.get("attractor")))
+    capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None
+    settings = grids.settings(cfg["integrator"])
+
+    def kernel(th, dth):
+        return walker.count_steps_serial(th, dth, cfg["gamma"], n_max, settings=settings, capture=capture)
+
+    if g["refine"] > 1:
+        ys, xs = window["y"], window["x"]
+        res = refine_tile(
+            lambda j, i: kernel(*grids.points_at(g, j, i)),
+            lambda j, i: grids.points_at(g, j, i),
+            (ys.start, ys.stop),
+            (xs.start, xs.stop),
+            g["refine"],
+            g["refine_margin"],
+            n_max,
+        )
+        steps, fall, computed = res.steps, res.fall, res.computed
+        th_end, dth_end = res.theta1_end, res.dtheta1_end
+    else:
+        steps, th_end, dth_end, fall = kernel(*grids.points(g, window))
+        computed = np.ones(steps.shape, dtype=bool)
     dims = ("y", "x")
     return xr.Dataset(
         {
@@ -69,6 +168,7 @@ def tile(cfg: dict, inputs: dict, window: dict):
             "dtheta1_end": (dims, dth_end),
             "in_basin": (dims, steps >= n_max),
             "survived_check": (dims, steps >= cfg["steps"]["basin_check"]),
+            "computed": (dims, computed),
         }
     )
 
@@ -79,6 +179,7 @@ STAGE = Stage(
     reads=("gamma", "grid", "steps", "integrator"),
     template=template,
     tile=tile,
+    extra_inputs=_capture_inputs,
 )
 
-__all__ = ["STAGE", "BASIN_RULE", "template", "tile"]
+__all__ = ["STAGE", "BASIN_RULE", "CAPTURE_RULE", "REFINE_RULE", "capture_spec", "template", "tile"]

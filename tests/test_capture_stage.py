@@ -1,0 +1,86 @@
+"""The steps stage with early capture (steps.capture) and boundary refinement (grid.refine), in process
+on the smoke grid: same steps/fall/in_basin as the plain rule, keys, attrs, the attractor input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline.execute import Executor
+from pipeline.results import compose
+from pipeline.run import Runner, stage_key
+
+
+def _steps(tmp_path, *overrides):
+    cfg = compose(["grid=smoke", f"output.root={tmp_path}", *overrides])
+    ex = Executor("", 2, progress=False)
+    try:
+        res = Runner(ex).ensure("steps", cfg)
+    finally:
+        ex.close()
+    return cfg, xr.open_zarr(res.path).load()
+
+
+@pytest.fixture(scope="module")
+def plain(tmp_path_factory):
+    return _steps(tmp_path_factory.mktemp("capture"), "steps.capture=false")
+
+
+def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
+    cfg_off, off = plain
+    cfg_on, on = _steps(tmp_path)
+    for name in ("steps", "fall", "in_basin", "survived_check"):
+        np.testing.assert_array_equal(on[name].values, off[name].values)
+    b = on["in_basin"].values
+    np.testing.assert_array_equal(on["theta1_end"].values[~b], off["theta1_end"].values[~b])
+    np.testing.assert_allclose(on["theta1_end"].values[b], off["theta1_end"].values[b], rtol=0, atol=1e-12)
+    assert stage_key("steps", cfg_on) != stage_key("steps", cfg_off)
+    assert "attractor" in on.attrs["inputs"] and "attractor" not in off.attrs["inputs"]
+    assert on.attrs["capture"] is True and on.attrs["capture_radius"] > 0
+    assert on.attrs["capture_period"] == len(on.attrs["capture_orbit_theta1"]) >= 1
+    assert off.attrs["capture"] is False and off.attrs["capture_radius"] == 0.0
+    assert on["computed"].values.all() and off["computed"].values.all()
+    # the capture scale enters the key, the refinement margin only when refinement is on
+    other = compose(["grid=smoke", "steps.capture_scale=1e-7"])
+    assert stage_key("steps", other) != stage_key("steps", cfg_on)
+    assert stage_key("steps", compose(["grid=smoke", "grid.refine_margin=3"])) == stage_key(
+        "steps", compose(["grid=smoke"])
+    )
+
+
+def test_refined_store_with_a_covering_margin_equals_the_full_one(tmp_path, plain):
+    _, off = plain
+    _, ref = _steps(tmp_path, "steps.capture=false", "grid.refine=2", "grid.refine_margin=20")
+    assert ref["computed"].values.all() and ref.attrs["refine"] == 2
+    for name in ("steps", "fall", "in_basin", "theta1_end", "dtheta1_end"):
+        np.testing.assert_array_equal(ref[name].values, off[name].values)
+
+
+def test_refined_store_default_margin(tmp_path, plain):
+    _, off = plain
+    _, ref = _steps(tmp_path, "steps.capture=false", "grid.refine=2")
+    c = ref["computed"].values
+    assert not c.all() and ref.attrs["refine_margin"] == 1
+    for name in ("steps", "fall", "in_basin"):
+        np.testing.assert_array_equal(ref[name].values, off[name].values)
+    np.testing.assert_array_equal(ref["theta1_end"].values[c], off["theta1_end"].values[c])
+
+
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ("steps.capture_scale=1e-2", "steps.capture_scale"),
+        ("steps.capture_scale=0", "steps.capture_scale"),
+        ("grid.refine=3", "grid.refine"),  # does not divide the smoke chunk [16, 16]
+        ("grid.refine=0", "grid.refine"),
+        ("grid.refine_margin=-1", "grid.refine_margin"),
+        ("metrics.entropy_box=1", "metrics.entropy_box"),
+        ("metrics.n_preimages=500", "metrics.n_preimages"),
+    ],
+)
+def test_new_keys_are_range_checked(override, key):
+    from pipeline.config import ConfigError
+
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        compose(["grid=smoke", override])

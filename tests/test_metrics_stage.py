@@ -1,0 +1,85 @@
+"""The metrics stage: numbers on synthetic grids with known answers, the store on the smoke grid, the
+table of task=metrics-table."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import xarray as xr
+
+from pipeline.stages.metrics import TABLE_COLUMNS, measure, summary, table_rows, write_table
+
+M = {"n_bins": 8, "n_preimages": 3, "n_classes": 2, "entropy_box": 8}
+
+
+def _grid(n=128):
+    x = (np.arange(n) + 0.5) / n  # section frame, unit square
+    return x, x.copy()
+
+
+def test_measure_known_areas_and_smooth_boundary():
+    x, y = _grid()
+    X, Y = np.meshgrid(x, y)
+    steps = np.zeros(X.shape, dtype=np.int16)
+    steps[X < 0.75] = 1
+    steps[X < 0.5] = 2
+    steps[X < 0.25] = 50
+    in_b = steps == 50
+    r = measure(steps, in_b, x, y, "section", 0.011, M)
+    assert math.isclose(r["area_D"], 0.75) and math.isclose(r["area_B"], 0.25)
+    assert r["area_D_err"] == 0.0 and r["area_B_err"] == 0.0  # boundaries on even cell edges
+    np.testing.assert_allclose(r["area_S"], [0.5, 0.25, 0.25])
+    assert abs(r["fit"].alpha - 1.0) < 0.05  # straight boundary: alpha = 1, dimension 1
+    assert r["fit_k"][0] >= 1 and len(r["v"]) == M["n_bins"]
+    # boundaries inside the entropy boxes: each box sees at most two labels, so S_bb <= ln 2
+    shifted = np.roll(steps, 3, axis=1)
+    e = measure(shifted, shifted == 50, x, y, "section", 0.011, M)["entropy"]
+    assert 0 < e.S_bb <= math.log(2) + 1e-12 and not e.fractal and e.n_boundary_boxes == 4 * 16
+
+
+def test_measure_rotated_frame_halves_areas():
+    x, y = _grid(64)
+    steps = np.full((64, 64), 50, dtype=np.int16)
+    r = measure(steps, steps == 50, x, y, "rotated", 0.011, M)
+    assert math.isclose(r["area_B"], 0.5)  # du dv / 2
+    assert math.isnan(r["fit"].alpha)  # no boundary: no exponent, not an error
+
+
+def test_metrics_store_on_smoke_grid_and_table(tmp_path):
+    from pipeline.execute import Executor
+    from pipeline.results import compose
+    from pipeline.run import Runner
+
+    cfg = compose(["grid=smoke", f"output.root={tmp_path}", "steps.capture=false", "metrics.n_preimages=2"])
+    ex = Executor("", 2, progress=False)
+    try:
+        res = Runner(ex).ensure("metrics", cfg)
+    finally:
+        ex.close()
+    ds = xr.open_zarr(res.path).load()
+    for name in (
+        "area_D",
+        "area_D_err",
+        "area_B",
+        "area_B_err",
+        "alpha",
+        "alpha_stderr",
+        "dimension",
+        "S_b",
+        "S_bb",
+    ):
+        assert ds[name].ndim == 0 and "units" in ds[name].attrs, name
+    assert ds["area_S"].sizes["n"] == 2 and float(ds["area_B"]) <= float(ds["area_S"][-1]) <= float(
+        ds["area_D"]
+    )
+    assert math.isclose(float(ds["dimension"]), 2 - float(ds["alpha"]))
+    js = json.loads(open(res.path[: -len(".zarr")] + ".summary.json").read())
+    assert math.isclose(js["area_B"], float(ds["area_B"])) and set(js["area_S"]) == {"1", "2"}
+    rows = table_rows({0.011: ds})
+    assert list(rows[0]) == list(TABLE_COLUMNS) and rows[0]["grid"] == "rotated 32x32"
+    csv_path, md_path = write_table(rows, tmp_path / "table")
+    assert open(csv_path).readline().strip() == ",".join(TABLE_COLUMNS)
+    assert "| 0.011 | rotated 32x32 |" in open(md_path).read()
+    assert summary(ds)["gamma"] == 0.011

@@ -1,0 +1,520 @@
+"""Fault injection: crashes, concurrent runs, damaged stores, a full disk, a lost dask worker.
+
+After every fault the stores are compared bit for bit (every array, every attr but ``created``) to
+a clean run of the same config. Faults are injected with the test hooks of :mod:`pipeline.store`
+(``WALKBASIN_TEST_KILL_AT``, ``WALKBASIN_TEST_ENOSPC_AFTER_TILES``) and :mod:`pipeline.run`
+(``WALKBASIN_TEST_KILL_AFTER_TILES``, ``WALKBASIN_TEST_TILE_DELAY``), with SIGKILL sent from here,
+or by editing the files of a finished store.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import zarr
+
+from pipeline import store
+from pipeline.results import DamagedStore, IncompleteStore, open_path
+from pipeline.testing import assert_stores_identical, run_cli, statuses
+
+# 16 tiles of steps (and the attractor it reads for early capture), manifolds published whole.
+ARGS = [
+    "grid=smoke",
+    "grid.chunk=[8,8]",
+    "stages=[steps,manifolds]",
+    "steps.n_max=50",
+    "steps.basin_check=20",
+]
+IGNORE = ("created",)
+
+
+def _stores(root) -> dict:
+    return {
+        os.path.relpath(p, root): p
+        for p in sorted(glob.glob(os.path.join(str(root), "store", "*", "*.zarr")))
+    }
+
+
+def _leftovers(root) -> list:
+    pats = ("*.tmp-*", "*.lock")
+    return [p for pat in pats for p in glob.glob(os.path.join(str(root), "store", "*", pat))]
+
+
+def assert_same_as_reference(root, ref_root):
+    """Every store of the reference is there and identical; nothing else; no temp dirs or locks."""
+    got, ref = _stores(root), _stores(ref_root)
+    assert sorted(got) == sorted(ref), (sorted(got), sorted(ref))
+    for name, path in ref.items():
+        assert_stores_identical(got[name], path, ignore_attrs=IGNORE)
+        assert store.damage(got[name]) is None
+    assert not _leftovers(root), _leftovers(root)
+
+
+def assert_nothing_wrong_trusted(root, ref_root):
+    """After a fault: a store is either refused by every reader or complete and identical to the
+    reference (a store finished before the fault)."""
+    ref = _stores(ref_root)
+    for name, path in _stores(root).items():
+        try:
+            open_path(path)
+        except IncompleteStore:
+            assert (
+                store.status(path, zarr.open_group(path, mode="r").attrs.get("cache_key", "")) != "complete"
+            )
+            continue
+        assert name in ref, name
+        assert_stores_identical(path, ref[name], ignore_attrs=IGNORE)
+
+
+@pytest.fixture(scope="module")
+def ref(tmp_path_factory):
+    d = tmp_path_factory.mktemp("ref")
+    res = run_cli([*ARGS, "output.root=ref"], d)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return d / "ref"
+
+
+def _run(tmp_path, root="run", env=None, extra=()):
+    return run_cli([*ARGS, *extra, f"output.root={root}"], tmp_path, env=env)
+
+
+class _InProcess:
+    """The runner in-process on ARGS (what the CLI runs for these stages), for the damage tests."""
+
+    def __init__(self, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = 0, stdout, stderr
+
+
+def _run_here(tmp_path, caplog, root="run"):
+    import logging
+
+    from pipeline.execute import Executor
+    from pipeline.results import compose
+    from pipeline.run import Runner
+
+    cfg = compose([*ARGS, f"output.root={tmp_path / root}"])
+    ex = Executor("", 2, progress=False)
+    caplog.clear()
+    try:
+        with caplog.at_level(logging.INFO, logger="pipeline"):
+            runner = Runner(ex)
+            for name in ("steps", "manifolds"):
+                runner.ensure(name, cfg)
+    finally:
+        ex.close()
+    out = "".join(f"  {r.stage} {r.status} {r.path}\n" for r in runner.results)
+    return _InProcess(out, caplog.text)
+
+
+# ---- crashes ---------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("point", ["template", "tile", "complete", "consolidate", "publish"])
+def test_sigkill_at_fault_point_then_rerun(point, tmp_path, ref):
+    killed = _run(tmp_path, env={store.KILL_AT_ENV: point})
+    assert killed.returncode == -signal.SIGKILL, (killed.returncode, killed.stderr[-2000:])
+    assert_nothing_wrong_trusted(tmp_path / "run", ref)
+    if point in ("template", "publish"):
+        assert glob.glob(str(tmp_path / "run" / "store" / "*" / "*.tmp-*")), "the temp dir is the only trace"
+    if point in ("complete", "consolidate"):
+        (path,) = glob.glob(str(tmp_path / "run" / "store" / "steps" / "*.zarr"))
+        assert store.done_mask(path).all()
+    if point == "complete":
+        with pytest.raises(IncompleteStore, match="incomplete"):
+            open_path(path)
+    again = _run(tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert_same_as_reference(tmp_path / "run", ref)
+    if point == "complete":
+        assert statuses(again.stdout)["steps"] == ["resumed"]  # with no tile left to compute
+    if point == "consolidate":
+        assert statuses(again.stdout)["steps"] == ["cached"]  # .zattrs said complete: it was
+
+
+@pytest.mark.parametrize("seed", [1, pytest.param(2, marks=pytest.mark.slow)])
+def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
+    rnd = random.Random(seed)
+    env = dict(os.environ, MPLBACKEND="Agg", **{"WALKBASIN_TEST_TILE_DELAY": "0.15"})
+    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+    for _ in range(2):  # two crashes in a row, each at a random moment
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "pipeline", *ARGS, "output.root=run"],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        time.sleep(rnd.uniform(1.0, 4.0))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+        assert_nothing_wrong_trusted(tmp_path / "run", ref)
+    again = _run(tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
+# ---- concurrency -----------------------------------------------------------------------------------
+
+
+def _popen(args, cwd, env=None):
+    full = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
+    return subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *args],
+        cwd=cwd,
+        env=full,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def test_three_processes_at_once_share_the_work(tmp_path, ref):
+    procs = [
+        _popen([*ARGS, "output.root=run"], tmp_path, {"WALKBASIN_TEST_TILE_DELAY": "0.05"}) for _ in range(3)
+    ]
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], [o[1][-2000:] for o in outs]
+    got = [statuses(o[0])["steps"][0] for o in outs]
+    assert got.count("computed") == 1 and got.count("cached") == 2, got  # the work was done once
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
+def test_overlapping_multiruns_at_once(tmp_path):
+    common = ["grid=smoke", "stages=[steps]", "steps.n_max=30", "steps.basin_check=10", "steps.capture=false"]
+    a = _popen(["gamma=0.016,0.0178", *common, "output.root=run", "--multirun"], tmp_path)
+    b = _popen(["gamma=0.0178,0.019", *common, "output.root=run", "--multirun"], tmp_path)
+    outs = [p.communicate(timeout=300) for p in (a, b)]
+    assert [a.returncode, b.returncode] == [0, 0], [o[1][-2000:] for o in outs]
+    st = [statuses(o[0])["steps"] for o in outs]
+    # gamma=0.0178 was computed once; the other process found it cached.
+    assert sorted(st[0][1:] + st[1][:1]) == ["cached", "computed"], st
+    ref = run_cli(["gamma=0.016,0.0178,0.019", *common, "output.root=ref", "--multirun"], tmp_path)
+    assert ref.returncode == 0, ref.stderr[-2000:]
+    assert_same_as_reference(tmp_path / "run", tmp_path / "ref")
+
+
+def test_stale_lock_broken_by_many_at_once(tmp_path):
+    """A dead process's lock, four processes breaking it at once: they still take turns."""
+    path = str(tmp_path / "s.zarr")
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    import socket
+
+    with open(path + ".lock", "w") as f:
+        f.write(f"{socket.gethostname()} {int(dead.stdout)}")
+    log = tmp_path / "log"
+    code = (
+        "import sys, time; from pipeline import store\n"
+        "with store.lock(sys.argv[1], timeout=60, poll=0.005):\n"
+        "    open(sys.argv[2], 'a').write('+'); time.sleep(0.05); open(sys.argv[2], 'a').write('-')\n"
+    )
+    procs = [subprocess.Popen([sys.executable, "-c", code, path, str(log)]) for _ in range(4)]
+    assert [p.wait(timeout=120) for p in procs] == [0] * 4
+    assert log.read_text() == "+-" * 4
+    assert not os.path.exists(path + ".lock")
+
+
+# ---- damaged stores --------------------------------------------------------------------------------
+
+
+def _chunk_files(path, var):
+    return sorted(
+        p for p in glob.glob(os.path.join(path, var, "*")) if not os.path.basename(p).startswith(".")
+    )
+
+
+def _damage_truncate(f):
+    with open(f, "r+b") as fh:
+        fh.truncate(max(1, os.path.getsize(f) // 2))
+
+
+def _damage_delete(f):
+    os.remove(f)
+
+
+def _damage_flip(f):
+    data = bytearray(open(f, "rb").read())
+    data[len(data) // 2] ^= 0xFF
+    open(f, "wb").write(bytes(data))
+
+
+DAMAGE = {"truncate": _damage_truncate, "delete": _damage_delete, "flip": _damage_flip}
+
+
+@pytest.fixture
+def finished(tmp_path, ref):
+    """A copy of the reference stores to damage."""
+    shutil.copytree(ref, tmp_path / "run")
+    return tmp_path / "run"
+
+
+def _steps_path(root):
+    (path,) = glob.glob(str(root / "store" / "steps" / "*.zarr"))
+    return path
+
+
+@pytest.mark.parametrize("how", sorted(DAMAGE))
+@pytest.mark.parametrize("var", ["steps", "theta1_end", "in_basin"])
+def test_damaged_chunk_of_complete_store_is_detected_and_recomputed(
+    how, var, finished, tmp_path, ref, caplog
+):
+    path = _steps_path(finished)
+    files = _chunk_files(path, var)
+    assert files, "every tile of this grid has non-fill data"
+    DAMAGE[how](files[len(files) // 2])
+    with pytest.raises(DamagedStore, match="damaged"):
+        open_path(path)
+    key = zarr.open_group(path, mode="r").attrs["cache_key"]
+    assert store.status(path, key) == "damaged"
+    again = _run_here(tmp_path, caplog)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    log = again.stdout + again.stderr
+    assert "is damaged" in log and "recomputing 1 tiles" in log, log[-3000:]
+    assert_same_as_reference(finished, ref)
+
+
+@pytest.mark.parametrize(
+    "target",
+    ["done", "tile_checksum", "theta1", "x", ".zmetadata", "steps/.zarray"],
+)
+def test_damaged_metadata_or_coordinates_rebuild(target, finished, tmp_path, ref, caplog):
+    path = _steps_path(finished)
+    if target.startswith("."):
+        _damage_truncate(os.path.join(path, target))
+    elif "/" in target:
+        _damage_flip(os.path.join(path, target))  # not used by readers (consolidated metadata)
+    else:
+        _damage_delete(_chunk_files(path, target)[0])
+    again = _run_here(tmp_path, caplog)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert_same_as_reference(finished, ref) if target != "steps/.zarray" else None
+    if target == "steps/.zarray":
+        # The arrays' own metadata is what the checks read: garbled, the store is rebuilt.
+        assert statuses(again.stdout)["steps"] == ["computed"], again.stdout
+        assert_same_as_reference(finished, ref)
+    else:
+        assert statuses(again.stdout)["steps"] in (["computed"], ["resumed"]), again.stdout
+
+
+def test_damaged_whole_store_is_rebuilt(finished, tmp_path, ref, caplog):
+    (path,) = glob.glob(str(finished / "store" / "manifolds" / "*.zarr"))
+    _damage_delete(_chunk_files(path, "dtheta1")[0])
+    with pytest.raises(DamagedStore):
+        open_path(path)
+    again = _run_here(tmp_path, caplog)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["manifolds"] == ["computed"]
+    assert_same_as_reference(finished, ref)
+
+
+def test_damaged_done_tile_of_partial_store_is_recomputed(finished, tmp_path, ref, caplog):
+    path = _steps_path(finished)
+    g = zarr.open_group(path, mode="r+", zarr_format=2)
+    g.attrs["complete"] = False  # as if killed before completion ...
+    zarr.consolidate_metadata(path, zarr_format=2)
+    _damage_delete(_chunk_files(path, "steps")[3])  # ... and a finished tile lost a chunk
+    again = _run_here(tmp_path, caplog)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(finished, ref)
+
+
+@pytest.mark.parametrize(
+    "attr, value",
+    [("cache_key", "0" * 64), ("schema_version", 1), ("code_version", "0" * 16), ("complete", "yes")],
+)
+def test_foreign_or_old_store_at_the_path_is_never_trusted(attr, value, finished, tmp_path, ref, caplog):
+    path = _steps_path(finished)
+    g = zarr.open_group(path, mode="r+", zarr_format=2)
+    g.attrs[attr] = value
+    zarr.consolidate_metadata(path, zarr_format=2)
+    if attr in ("schema_version", "complete"):
+        with pytest.raises(IncompleteStore):
+            open_path(path)
+    again = _run_here(tmp_path, caplog)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] in (["computed"], ["resumed"])
+    assert_same_as_reference(finished, ref)
+
+
+def test_store_of_older_code_version_is_not_read(tmp_path, monkeypatch, caplog):
+    """Another code version is another key: another path, never opened for this code."""
+    import pipeline.cache as cache
+    from pipeline.execute import Executor
+    from pipeline.results import compose
+    from pipeline.run import Runner, stage_path
+
+    monkeypatch.chdir(tmp_path)
+    cfg = compose(["grid=smoke", "steps.n_max=20", "steps.basin_check=5", "steps.capture=false"], gamma=0.011)
+    real = cache.code_version
+    monkeypatch.setattr(cache, "code_version", lambda f: "0ld" + real(f)[3:])
+    ex = Executor("", 2, progress=False)
+    try:
+        old = Runner(ex).ensure("steps", cfg)
+        monkeypatch.setattr(cache, "code_version", real)
+        assert stage_path("steps", cfg) != old.path
+        with pytest.raises(IncompleteStore, match="no store"):
+            open_path(stage_path("steps", cfg))
+        new = Runner(ex).ensure("steps", cfg)
+    finally:
+        ex.close()
+    assert new.status == "computed" and new.path != old.path
+
+
+# ---- a full disk -----------------------------------------------------------------------------------
+
+
+def test_enospc_one_line_exit_2_then_resume(tmp_path, ref):
+    full = _run(tmp_path, env={store.ENOSPC_ENV: "5"})
+    assert full.returncode == 2, (full.returncode, full.stderr[-2000:])
+    lines = [ln for ln in full.stderr.splitlines() if ln.strip() and "%|" not in ln and "[" not in ln[:2]]
+    assert any("ENOSPC" in ln for ln in lines) and "Traceback" not in full.stderr, full.stderr[-2000:]
+    assert_nothing_wrong_trusted(tmp_path / "run", ref)
+    again = _run(tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
+def _mount_tmpfs(where, size):
+    where.mkdir()
+    res = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)], capture_output=True
+    )
+    if res.returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root)")
+
+
+def test_real_full_disk(tmp_path, ref):
+    """A real ENOSPC: output.root on a 160 KiB tmpfs; then the disk grows and the run resumes."""
+    mnt = tmp_path / "mnt"
+    _mount_tmpfs(mnt, "160k")
+    try:
+        full = run_cli([*ARGS, f"output.root={mnt}"], tmp_path)
+        assert full.returncode == 2, (full.returncode, full.stderr[-2000:], full.stdout[-500:])
+        lines = [ln for ln in full.stderr.splitlines() if ln.startswith("storage error")]
+        assert len(lines) == 1 and "ENOSPC" in lines[0] and "Traceback" not in full.stderr, full.stderr[
+            -2000:
+        ]
+        assert_nothing_wrong_trusted(mnt, ref)
+        subprocess.run(["mount", "-o", "remount,size=16m", str(mnt)], check=True)
+        again = run_cli([*ARGS, f"output.root={mnt}"], tmp_path)
+        assert again.returncode == 0, again.stderr[-3000:]
+        assert_same_as_reference(mnt, ref)
+    finally:
+        subprocess.run(["umount", str(mnt)], check=False)
+
+
+# ---- a dask worker killed mid-run ---------------------------------------------------------------------
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.slow
+@pytest.mark.cluster
+def test_worker_sigkilled_mid_run(tmp_path, ref):
+    """Scheduler + 2 workers on 127.0.0.1 (no nanny); one worker is SIGKILLed while tiles run: dask
+    reruns its tasks on the other, no tile is lost, and the store equals the local run's."""
+    from distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.4")
+    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+    dask_cli = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    log = open(tmp_path / "cluster.log", "w")
+    procs = []
+    try:
+        procs.append(
+            subprocess.Popen(
+                [
+                    *dask_cli,
+                    "--host",
+                    "127.0.0.1",
+                    "--port",
+                    str(port),
+                    "--no-dashboard",
+                    "--idle-timeout",
+                    "120",
+                ],
+                cwd=tmp_path,
+                env=env,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
+        )
+        workers = [
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--host",
+                    "127.0.0.1",
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--death-timeout",
+                    "60",
+                    "--memory-limit",
+                    "1GiB",
+                ],
+                cwd="/",
+                env=env,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
+            for _ in range(2)
+        ]
+        procs += workers
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        run = _popen([*ARGS, f"dask.address={address}", "output.root=run"], tmp_path, env)
+        path = None
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and run.poll() is None:  # wait for a few tiles, then kill
+            found = glob.glob(str(tmp_path / "run" / "store" / "steps" / "*.zarr"))
+            if found and os.path.exists(os.path.join(found[0], "done", ".zarray")):
+                path = found[0]
+                try:
+                    if store.done_mask(path).sum() >= 3:
+                        break
+                except Exception:
+                    pass
+            time.sleep(0.05)
+        assert path is not None and run.poll() is None, "the run ended before a worker could be killed"
+        workers[0].send_signal(signal.SIGKILL)
+        workers[0].wait(timeout=10)
+        out, err = run.communicate(timeout=240)
+        assert run.returncode == 0, err[-3000:]
+        assert statuses(out)["steps"] == ["computed"]
+    finally:
+        for p in reversed(procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        log.close()
+    assert_same_as_reference(tmp_path / "run", ref)
