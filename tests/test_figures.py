@@ -6,9 +6,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import figure_data
 import numpy as np
 import pytest
-import figure_data
 from figure_data import build_data, steps_dataset
 from matplotlib.image import imread
 

@@ -19,6 +19,7 @@ T_END = 2.0
 # (~1e-14) and inside the asymptotic regime.
 STEPS = {4: [5, 10, 20, 40, 80], 6: [5, 8, 10, 16, 20, 32, 40], 8: [4, 5, 8, 10, 16, 20]}
 
+
 def _tight(state0, t_end):
     return solve_ivp(
         paper_rhs, (0.0, t_end), state0, method="DOP853", rtol=3e-14, atol=3e-14, args=(GAMMA,)

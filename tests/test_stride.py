@@ -397,3 +397,22 @@ def test_slow_passage_matches_reference_and_times_out(delta):
     kt = walker.stride(th1, dth1, GAMMA, t_max=8.0)
     assert kt[3] == FALL_TIMEOUT and kt[2] == 8.0
     assert ref_stride(th1, dth1, GAMMA, t_max=8.0)[3] == FALL_TIMEOUT
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: walker.stride(0.3, -0.3, None),
+        lambda: walker.stride(0.3, -0.3, True),
+        lambda: walker.count_steps(0.2, -0.2, 0.011, True),
+        lambda: walker.stride(0.2 + 1j, -0.2, 0.011),
+        lambda: walker.count_steps(np.array(["a"]), -0.2, 0.011, 3),
+        lambda: walker.orbit(0.2, -0.2, 0.011, -1),
+        lambda: walker.capture_radius(np.eye(2) * 0.5, -1.0),
+    ],
+)
+def test_wrong_types_raise_value_error(call):
+    """Wrong types (None or bool slopes, bool counts, complex or text points, negative lengths or
+    scales) are rejected with ValueError, never a TypeError or a silent conversion."""
+    with pytest.raises(ValueError):
+        call()

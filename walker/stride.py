@@ -85,6 +85,8 @@ def _settings(settings, t_max):
 
 
 def _check_gamma(gamma):
+    if isinstance(gamma, (bool, np.bool_)) or not isinstance(gamma, (int, float, np.integer, np.floating)):
+        raise ValueError(f"gamma must be a real number in (0, 0.1), got {gamma!r}")
     g = float(gamma)
     if not (math.isfinite(g) and 0.0 < g < 0.1):
         raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
@@ -92,6 +94,10 @@ def _check_gamma(gamma):
 
 
 def _check_points(theta1, dtheta1):
+    for name, val in (("theta1", theta1), ("dtheta1", dtheta1)):
+        arr = np.asarray(val)
+        if arr.dtype.kind not in "biuf":
+            raise ValueError(f"{name} must be real numbers, got dtype {arr.dtype}")
     a, b = np.broadcast_arrays(np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float))
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
         raise ValueError("theta1 and dtheta1 must be finite (NaN or inf given)")
@@ -250,7 +256,9 @@ def _capture_args(capture):
 def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None):
     gamma = _check_gamma(gamma)
     cap, cap_r2 = _capture_args(capture)
-    if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767):
+    if isinstance(n_max, (bool, np.bool_)) or not (
+        isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767
+    ):
         raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
     a, b = _check_points(theta1, dtheta1)
     s = _settings(settings, t_max)
@@ -328,6 +336,8 @@ def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
     th, dth = _check_points(theta1, dtheta1)
     if th.shape != ():
         raise ValueError("orbit takes a single starting point")
+    if isinstance(n, (bool, np.bool_)) or not (isinstance(n, (int, np.integer)) and n >= 0):
+        raise ValueError(f"n must be an integer >= 0, got {n!r}")
     s = _settings(settings, t_max)
     out = np.full((n + 1, 2), np.nan)
     out_t = np.full(n, np.nan)
@@ -347,6 +357,8 @@ def capture_radius(jacobian, scale=1e-6):
     that an orbit entering the ball stays within ``scale`` of the orbit and converges; 0 when the
     orbit is not stable (no capture).
     """
+    if not (isinstance(scale, (int, float, np.integer, np.floating)) and math.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be a positive finite number, got {scale!r}")
     J = np.asarray(jacobian, dtype=float).reshape(2, 2)
     lam, vec = np.linalg.eig(J)
     rho = float(np.max(np.abs(lam)))
