@@ -71,6 +71,7 @@ def pipeline_run(size, n_max, chunk, root):
             f"grid.chunk=[{c},{c}]",
             f"steps.n_max={n_max}",
             f"steps.basin_check={min(50, n_max - 1)}",
+            f"metrics.n_preimages={min(7, n_max - 1)}",
             f"output.root={root}",
         ],
         gamma=GAMMA,
@@ -83,15 +84,23 @@ def pipeline_run(size, n_max, chunk, root):
     return wall, res.path, cfg
 
 
-def walker_run(cfg):
-    """Wall time of walker.count_steps alone (numba threads) on the same grid points."""
+def walker_run(cfg, path):
+    """Wall time of walker.count_steps alone (numba threads) on the same grid points, with the same
+    early capture as the pipeline's store (read from its attrs; none when steps.capture is off)."""
+    import xarray as xr
+
     import walker
     from pipeline import grids
 
+    attrs = xr.open_zarr(path).attrs
+    capture = None
+    if attrs.get("capture_radius", 0) > 0:
+        pts = np.column_stack([attrs["capture_orbit_theta1"], attrs["capture_orbit_dtheta1"]])
+        capture = (pts, attrs["capture_radius"])
     th, dth = grids.points(cfg["grid"])
     t0 = time.perf_counter()
     out = walker.count_steps(
-        th, dth, GAMMA, cfg["steps"]["n_max"], settings=grids.settings(cfg["integrator"])
+        th, dth, GAMMA, cfg["steps"]["n_max"], settings=grids.settings(cfg["integrator"]), capture=capture
     )
     return time.perf_counter() - t0, out
 
@@ -104,7 +113,7 @@ def measure(size, n_max, chunk) -> str:
     try:
         with PeakRSS() as mem:
             wall_p, path, cfg = pipeline_run(size, n_max, chunk, root)
-        wall_w, out = walker_run(cfg)
+        wall_w, out = walker_run(cfg, path)
         same = np.array_equal(xr.open_zarr(path)["steps"].values, out[0])
     finally:
         shutil.rmtree(root, ignore_errors=True)
@@ -123,7 +132,7 @@ def main(argv=None):
     ap.add_argument(
         "--n-max", type=int, nargs="+", default=[50, 100], help="n_max values at the smallest size"
     )
-    ap.add_argument("--chunk", type=int, default=128, help="tile size (at most size/4: >= 16 tiles)")
+    ap.add_argument("--chunk", type=int, default=256, help="tile size (at most size/4: >= 16 tiles)")
     args = ap.parse_args(argv)
 
     import walker
