@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import socket
 import subprocess
 import sys
 
 import numpy as np
 
-__all__ = ["run_cli", "store_arrays", "assert_stores_identical", "statuses"]
+__all__ = ["run_cli", "store_arrays", "assert_stores_identical", "statuses", "free_port", "local_cluster"]
 
 
 def run_cli(args, cwd, *, env=None, timeout=300) -> subprocess.CompletedProcess:
@@ -61,3 +63,58 @@ def assert_stores_identical(a, b, *, ignore_attrs=("created", "package_versions"
         gb.pop(k, None)
     diff = {k: (ga.get(k), gb.get(k)) for k in set(ga) | set(gb) if ga.get(k) != gb.get(k)}
     assert not diff, diff
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that is free now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(procs) -> None:
+    for p in reversed(procs):
+        if p.poll() is None:
+            p.terminate()
+    for p in reversed(procs):
+        try:
+            p.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+@contextlib.contextmanager
+def local_cluster(
+    workdir, *, n_workers=1, nthreads=2, nanny=True, env=None, memory_limit="2GiB", idle_timeout=300
+):
+    """A ``dask scheduler`` and ``n_workers`` ``dask worker`` processes bound to 127.0.0.1, with a
+    bounded lifetime (scheduler idle timeout, worker death timeout), stopped (terminate, then kill)
+    on exit. Workers run in ``/`` so that stores must be addressed absolutely; output goes to
+    ``<workdir>/cluster.log``. Yields ``(address, workers)`` (the workers' ``Popen`` objects)."""
+    from distributed import Client
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    full = dict(os.environ if env is None else env)
+    full.setdefault("MPLBACKEND", "Agg")
+    log = open(os.path.join(str(workdir), "cluster.log"), "w")
+    procs = []
+    try:
+        scheduler = [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1"]
+        scheduler += ["--port", str(port), "--no-dashboard", "--idle-timeout", str(idle_timeout)]
+        procs.append(subprocess.Popen(scheduler, cwd=workdir, env=full, stdout=log, stderr=subprocess.STDOUT))
+        worker = [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host", "127.0.0.1"]
+        worker += ["--nthreads", str(nthreads), "--no-dashboard", "--death-timeout", "60"]
+        worker += ["--memory-limit", memory_limit] + ([] if nanny else ["--no-nanny"])
+        workers = [
+            subprocess.Popen(worker, cwd="/", env=full, stdout=log, stderr=subprocess.STDOUT)
+            for _ in range(n_workers)
+        ]
+        procs += workers
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(n_workers, timeout=60)
+        yield address, workers
+    finally:
+        _stop(procs)
+        log.close()

@@ -23,7 +23,7 @@ import zarr
 
 from pipeline import store
 from pipeline.results import DamagedStore, IncompleteStore, open_path
-from pipeline.testing import assert_stores_identical, run_cli, statuses
+from pipeline.testing import assert_stores_identical, local_cluster, run_cli, statuses
 
 # 16 tiles of steps (and the attractor it reads for early capture), manifolds published whole.
 ARGS = [
@@ -418,75 +418,16 @@ def test_real_full_disk(tmp_path, ref):
 # ---- a dask worker killed mid-run ---------------------------------------------------------------------
 
 
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.slow
 @pytest.mark.cluster
 def test_worker_sigkilled_mid_run(tmp_path, ref):
     """Scheduler + 2 workers on 127.0.0.1 (no nanny); one worker is SIGKILLed while tiles run: dask
     reruns its tasks on the other, no tile is lost, and the store equals the local run's."""
-    from distributed import Client
-
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
     env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.4")
     env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
-    dask_cli = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    log = open(tmp_path / "cluster.log", "w")
-    procs = []
-    try:
-        procs.append(
-            subprocess.Popen(
-                [
-                    *dask_cli,
-                    "--host",
-                    "127.0.0.1",
-                    "--port",
-                    str(port),
-                    "--no-dashboard",
-                    "--idle-timeout",
-                    "120",
-                ],
-                cwd=tmp_path,
-                env=env,
-                stdout=log,
-                stderr=subprocess.STDOUT,
-            )
-        )
-        workers = [
-            subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "distributed.cli.dask_worker",
-                    address,
-                    "--host",
-                    "127.0.0.1",
-                    "--nthreads",
-                    "1",
-                    "--no-nanny",
-                    "--no-dashboard",
-                    "--death-timeout",
-                    "60",
-                    "--memory-limit",
-                    "1GiB",
-                ],
-                cwd="/",
-                env=env,
-                stdout=log,
-                stderr=subprocess.STDOUT,
-            )
-            for _ in range(2)
-        ]
-        procs += workers
-        with Client(address, timeout="30s") as client:
-            client.wait_for_workers(2, timeout=60)
+    with local_cluster(
+        tmp_path, n_workers=2, nthreads=1, nanny=False, env=env, memory_limit="1GiB", idle_timeout=120
+    ) as (address, workers):
         run = _popen([*ARGS, f"dask.address={address}", "output.root=run"], tmp_path, env)
         path = None
         deadline = time.monotonic() + 120
@@ -506,15 +447,4 @@ def test_worker_sigkilled_mid_run(tmp_path, ref):
         out, err = run.communicate(timeout=240)
         assert run.returncode == 0, err[-3000:]
         assert statuses(out)["steps"] == ["computed"]
-    finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-        log.close()
     assert_same_as_reference(tmp_path / "run", ref)
