@@ -18,24 +18,17 @@ __all__ = ["SCHEMA_VERSION", "code_version", "select", "artifact_key", "canonica
 # Bump when the layout of any store changes: old stores are then never reused.
 SCHEMA_VERSION = 2  # 2: tile_checksum array and checksums attr (damage detection)
 
-_WALKER_DIR = Path(__file__).resolve().parent.parent / "walker"
-
-
-def _hash_files(paths) -> str:
-    h = hashlib.sha256()
-    for p in sorted(Path(x) for x in paths):
-        h.update(p.name.encode())
-        h.update(b"\0")
-        h.update(p.read_bytes())
-        h.update(b"\0")
-    return h.hexdigest()
-
 
 @cache
 def code_version(stage_file: str) -> str:
-    """sha256 of the sources of ``walker/**/*.py`` and of ``stage_file`` (first 16 hex digits)."""
-    files = [p for p in _WALKER_DIR.rglob("*.py") if "__pycache__" not in p.parts]
-    return _hash_files([*files, stage_file])[:16]
+    """sha256 of walker's sources (``walker.source_version()``, the hash its numba-cache guard also
+    uses) and of ``stage_file`` (first 16 hex digits)."""
+    import walker
+
+    h = hashlib.sha256(walker.source_version().encode())
+    h.update(b"\0")
+    h.update(Path(stage_file).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def canonical_json(obj) -> str:

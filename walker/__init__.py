@@ -3,6 +3,7 @@
 import numpy as _np
 
 from ._cache_guard import invalidate_stale_kernels as _invalidate_stale_kernels
+from ._cache_guard import source_hash as source_version
 
 _invalidate_stale_kernels()
 
@@ -76,6 +77,7 @@ def wcs(theta1, gamma):
 
 
 __all__ = [
+    "source_version",
     "linearized",
     "metrics",
     "FALL_BACKWARD",
