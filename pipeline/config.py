@@ -78,7 +78,7 @@ class StepsConf:
 @dataclass
 class IntegratorConf:
     order: int = 20
-    tol: float = 1e-16
+    tol: float = 1e-14
     h_max: float = 1.0
     t_max: float = 60.0
     dt_scan: float = 0.05

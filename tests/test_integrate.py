@@ -92,11 +92,11 @@ def test_stride_convergence_order(order):
 
 
 def test_default_settings_accuracy():
-    """walker.DEFAULT_SETTINGS (order 20, tol 1e-16, h_max 1.0) is documented and its error on S
+    """walker.DEFAULT_SETTINGS (order 20, tol 1e-14, h_max 1.0) is documented and its error on S
     (theta1_next, theta1'_next, step time) is below 1e-11 against the tightest reference
     (rtol = atol = 3e-14), on 12 window points that step."""
     s = walker.DEFAULT_SETTINGS
-    assert (s.order, s.tol, s.h_max) == (20, 1e-16, 1.0)
+    assert (s.order, s.tol, s.h_max) == (20, 1e-14, 1.0)
     rng = np.random.default_rng(3)
     u = rng.uniform(-0.04, 0.02, 200)
     v = rng.uniform(0.2, 1.0, 200)

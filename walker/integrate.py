@@ -51,14 +51,15 @@ __all__ = [
 
 MAX_ORDER = 40
 DEFAULT_ORDER = 20
-DEFAULT_TOL = 1e-16
+DEFAULT_TOL = 1e-14
 DEFAULT_H_MAX = 1.0
 DEFAULT_T_MAX = 60.0
 DEFAULT_DT_SCAN = 0.05
 _H_MIN = 1e-3
-# Reassociation lets LLVM vectorize the Cauchy-product reductions; no flag that assumes finite
-# values (NaN and inf must propagate to the checks).
-_FM = {"reassoc", "contract", "nsz", "arcp"}
+# Fused multiply-adds only: no flag that assumes finite values (NaN and inf must propagate to the
+# checks), and no reassociation: LLVM then vectorizes the short reversed sums of the recurrences
+# badly, slower than scalar code with two partial sums.
+_FM = {"contract"}
 
 # Why each step ended. 0 means a heelstrike (a step was taken).
 FALL_NONE = 0
@@ -78,8 +79,8 @@ FALL_CAUSES = {
 }
 
 # Rows of the workspace.
-_X, _Y, _S, _C, _SY, _CY, _V, _R, _G, _W = range(10)
-WS_ROWS = 10
+_X, _Y, _S, _C, _SY, _CY, _V, _G, _W = range(9)
+WS_ROWS = 9
 
 
 # Columns of the workspace: a method of order N keeps N + 2 coefficients of theta1 - gamma and theta2
@@ -119,6 +120,15 @@ def _dpoly(c, n, tau):
     return acc
 
 
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
+def _terms(V, W, S, C, SY, CY, k, j):
+    # Term j of the five sums of coefficient k: sin x, cos x, sin y, cos y and cos x * sin y.
+    jx = V[j - 1]
+    jy = W[j - 1]
+    syj = SY[k - j]
+    return jx * C[k - j], jx * S[k - j], jy * CY[k - j], jy * syj, C[j] * syj
+
+
 @njit(cache=True, nogil=True, fastmath=_FM)
 def taylor_coefficients(x, v, y, w, order, ws):
     """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients, up to degree
@@ -132,7 +142,6 @@ def taylor_coefficients(x, v, y, w, order, ws):
     CY = ws[_CY]
     V = ws[_V]  # V[j] = (j + 1) X[j + 1]: coefficients of x', reused by the sin/cos recurrences
     W = ws[_W]  # W[j] = (j + 1) Y[j + 1]: coefficients of y'
-    R = ws[_R]
     X[0] = x
     X[1] = v
     Y[0] = y
@@ -143,34 +152,52 @@ def taylor_coefficients(x, v, y, w, order, ws):
     C[0] = math.cos(x)
     SY[0] = math.sin(y)
     CY[0] = math.cos(y)
-    for k in range(order):
-        if k > 0:
-            s = 0.0
-            c = 0.0
-            sy = 0.0
-            cy = 0.0
-            for j in range(1, k + 1):
-                jx = V[j - 1]
-                jy = W[j - 1]
-                s += jx * C[k - j]
-                c += jx * S[k - j]
-                sy += jy * CY[k - j]
-                cy += jy * SY[k - j]
-            S[k] = s / k
-            C[k] = -c / k
-            SY[k] = sy / k
-            CY[k] = -cy / k
-        # P = (x')^2 by a symmetric Cauchy product; R = P - cos(x); Q = R * sin(y)
-        p = 0.0
-        for j in range((k + 1) // 2):
-            p += V[j] * V[k - j]
-        p *= 2.0
-        if k % 2 == 0:
-            p += V[k // 2] * V[k // 2]
-        R[k] = p - C[k]
-        q = 0.0
-        for j in range(k + 1):
-            q += R[j] * SY[k - j]
+    # The swing equation needs R = (x')^2 - cos x. The stance energy E = (x')^2 / 2 + cos x is
+    # conserved, so R = 2E - 3 cos x: R's series is r0 - 3 (C - C[0]) and no Cauchy product for
+    # (x')^2 is needed; Q = R * sin(y) then shares the loop of the sin/cos recurrences.
+    r0 = v * v - C[0]
+    X[2] = 0.5 * S[0]
+    Y[2] = 0.5 * (S[0] + r0 * SY[0])
+    V[1] = 2.0 * X[2]
+    W[1] = 2.0 * Y[2]
+    for k in range(1, order):
+        C[k] = 0.0  # its term j = k of q is added below, once C[k] is known
+        # Two interleaved partial sums per series: the loop is bound by the latency of the
+        # accumulating multiply-adds, not by their number (10 % faster than one sum here).
+        s0 = c0 = sy0 = cy0 = q0 = 0.0
+        s1 = c1 = sy1 = cy1 = q1 = 0.0
+        j = 1
+        for _ in range(k // 2):
+            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j)
+            s0 += ds
+            c0 += dc
+            sy0 += dsy
+            cy0 += dcy
+            q0 += dq
+            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j + 1)
+            s1 += ds
+            c1 += dc
+            sy1 += dsy
+            cy1 += dcy
+            q1 += dq
+            j += 2
+        if j <= k:
+            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j)
+            s0 += ds
+            c0 += dc
+            sy0 += dsy
+            cy0 += dcy
+            q0 += dq
+        s = s0 + s1
+        c = c0 + c1
+        sy = sy0 + sy1
+        cy = cy0 + cy1
+        q = q0 + q1
+        S[k] = s / k
+        C[k] = -c / k
+        SY[k] = sy / k
+        CY[k] = -cy / k
+        q = r0 * SY[k] - 3.0 * (q + C[k] * SY[0])
         inv = 1.0 / ((k + 1) * (k + 2))
         X[k + 2] = S[k] * inv
         Y[k + 2] = (S[k] + q) * inv
@@ -185,13 +212,19 @@ def _step_size(ws, order, tol, h_max):
     Y = ws[_Y]
     a1 = order * max(abs(X[order]), abs(Y[order]))
     a2 = (order + 1) * max(abs(X[order + 1]), abs(Y[order + 1]))
+    # h^order a2 <= tol and h^(order-1) a1 <= tol. The first sets h with one power; h^(order-1)
+    # for the second follows from it by a division, so the common case costs a single pow.
     h = h_max
-    # h^(order-1) a1 <= tol and h^order a2 <= tol; check the first against the second's h before
-    # paying for a second power (both bound the same truncation error, the first is rarely binding).
+    h_pow = -1.0  # h^order, when known without a pow
     if a2 > 0.0:
-        h = min(h, (tol / a2) ** (1.0 / order))
-    if a1 > 0.0 and a1 * h ** (order - 1) > tol:
-        h = min(h, (tol / a1) ** (1.0 / (order - 1)))
+        h2 = (tol / a2) ** (1.0 / order)
+        if h2 < h_max:
+            h = h2
+            h_pow = tol / a2
+    if a1 > 0.0:
+        lhs = a1 * h_pow / h if h_pow > 0.0 else a1 * h ** (order - 1)
+        if lhs > tol:
+            h = min(h, (tol / a1) ** (1.0 / (order - 1)))
     return max(h, _H_MIN)
 
 
@@ -221,7 +254,7 @@ def _refine_root(c, n, lo, hi, flo):
     fhi = _poly(c, n, hi)
     t = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
     for _ in range(50):
-        f = _poly(c, n, t)
+        f, df = _poly2(c, n, t)
         if f == 0.0:
             return t
         if (f > 0.0) == (flo > 0.0):
@@ -229,7 +262,6 @@ def _refine_root(c, n, lo, hi, flo):
             flo = f
         else:
             hi = t
-        df = _dpoly(c, n, t)
         tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
         if not (lo <= tn <= hi):
             tn = 0.5 * (lo + hi)
@@ -307,7 +339,8 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
         if t + h >= t_max:
             h = t_max - t
             last = True
-        th_end = _poly(X, n, h) + gamma
+        x_end, v_end = _poly2(X, n, h)
+        th_end = x_end + gamma
         if th_end < 0.0:
             # theta1 decreases monotonically once it is below gamma with theta1' < 0, so the
             # admissible part of the step is [a, b]: from theta1 = 0 (or the step start) onwards.
@@ -326,14 +359,30 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
             for k in range(n + 1):
                 G[k] = 2.0 * X[k] - Y[k]
             G[0] += 2.0 * gamma
-            m = int(math.ceil((b - a) / dt_scan))
-            if m < 1:
-                m = 1
+            # |g'| <= slope on [0, h], and |g| is known to about g_err: no sign change of g can lie
+            # within (|g(ta)| - g_err) / slope of a node ta, so such stretches need no nodes.
+            slope = 0.0
+            g_err = abs(G[0])
+            hk = 1.0
+            for k in range(1, n + 1):
+                slope += k * abs(G[k]) * hk
+                hk *= h
+                g_err += abs(G[k]) * hk
+            g_err *= 8e-16
             ta = a
             ga, dga = _poly2(G, n, ta)
             root = -1.0
-            for i in range(1, m + 1):
-                tb = a + (b - a) * i / m
+            while ta < b:
+                skip = (abs(ga) - g_err) / slope if slope > 0.0 else b - ta
+                if skip > dt_scan:
+                    if ta + skip >= b:
+                        break
+                    ta += skip
+                    ga, dga = _poly2(G, n, ta)
+                    continue
+                # Near a sign change: sub-intervals of at most dt_scan, each checked for a sign change
+                # of g and, where g' changes sign inside, for an extremum (a graze).
+                tb = min(ta + dt_scan, b)
                 gb, dgb = _poly2(G, n, tb)
                 if ga > 0.0 and gb <= 0.0:
                     root = _refine_root(G, n, ta, tb, ga)
@@ -373,7 +422,7 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
                     t + b,
                     cause,
                 )
-        x, v = _poly2(X, n, h)
+        x, v = x_end, v_end
         y, w = _poly2(Y, n, h)
         t += h
         if last:
