@@ -9,6 +9,8 @@ wall time and points/s of the steps stage run by the pipeline (dask threads, one
 over the same points), their ratio (the pipeline's overhead), and the peak RSS above the baseline
 (sampled every 20 ms with psutil). Then the same at the smallest size for each ``--n-max``
 (time versus n_max: the points of B dominate the cost, n_max strides each).
+``ovh``: the steps stage's own time over walker alone; ``ovh+att``: with the attractor stage that
+the steps stage needs first (the stable orbit for early capture; walker alone is handed that orbit).
 Targets on 2 cores: 1024^2 <= 60 s, overhead <= 10 %, peak memory <= 1 GiB and flat in the grid size.
 """
 
@@ -81,7 +83,7 @@ def pipeline_run(size, n_max, chunk, root):
     res = Runner(ex).ensure("steps", cfg)
     wall = time.perf_counter() - t0
     ex.close()
-    return wall, res.path, cfg
+    return wall, res.seconds, res.path, cfg
 
 
 def walker_run(cfg, path):
@@ -112,7 +114,7 @@ def measure(size, n_max, chunk) -> str:
     root = tempfile.mkdtemp(prefix="walkbasin_bench_")
     try:
         with PeakRSS() as mem:
-            wall_p, path, cfg = pipeline_run(size, n_max, chunk, root)
+            wall_p, wall_s, path, cfg = pipeline_run(size, n_max, chunk, root)
         wall_w, out = walker_run(cfg, path)
         same = np.array_equal(xr.open_zarr(path)["steps"].values, out[0])
     finally:
@@ -120,7 +122,7 @@ def measure(size, n_max, chunk) -> str:
     n = size * size
     return (
         f"{size:>5}^2 {n_max:>5} {wall_p:>10.2f} {n / wall_p:>10.0f} "
-        f"{wall_w:>9.2f} {n / wall_w:>10.0f} {wall_p / wall_w - 1:>7.1%} "
+        f"{wall_w:>9.2f} {n / wall_w:>10.0f} {wall_s / wall_w - 1:>7.1%} {wall_p / wall_w - 1:>7.1%} "
         f"{mem.peak_mib:>8.0f} {float((out[0] >= n_max).mean()):>6.3f}"
         + ("" if same else "  (MISMATCH pipeline vs walker!)")
     )
@@ -144,7 +146,7 @@ def main(argv=None):
     print(f"cores: {os.cpu_count()}, gamma={GAMMA}, rotated window, tiles <= {args.chunk}^2 (>= 16 tiles)")
     print(
         f"{'size':>6} {'n_max':>5} {'pipeline s':>10} {'pts/s':>10} {'walker s':>9} {'pts/s':>10} "
-        f"{'overhead':>8} {'peak MiB':>8} {'in B':>6}"
+        f"{'ovh':>7} {'ovh+att':>7} {'peak MiB':>8} {'in B':>6}"
     )
     runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200]
     for n_max, size in runs:

@@ -16,7 +16,7 @@ from pathlib import Path
 __all__ = ["SCHEMA_VERSION", "code_version", "select", "artifact_key", "canonical_json"]
 
 # Bump when the layout of any store changes: old stores are then never reused.
-SCHEMA_VERSION = 2  # 2: tile_checksum array and checksums attr (damage detection)
+SCHEMA_VERSION = 3  # 2: tile_checksum array and checksums attr (damage detection); 3: tiled ones from tiles
 
 
 @cache

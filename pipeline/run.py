@@ -7,7 +7,8 @@ As little logic as possible lives here; each step is one call into :mod:`pipelin
 2. a complete store with that key is reused ("cached");
 3. otherwise, holding the store's lock: a partial store with the same key is resumed ("resumed"),
    anything else is rebuilt from a fresh template ("computed"); only tiles whose ``done`` mark is
-   missing run, one dask task per tile; the store is marked complete after the last one.
+   missing run, one dask task per tile (costly tiles first; locally, the template is written
+   while the first ones compute); the store is marked complete after the last one.
 """
 
 from __future__ import annotations
@@ -19,13 +20,24 @@ import threading
 import time
 from dataclasses import dataclass
 
+import numpy as np
 from omegaconf import OmegaConf
 
 from . import cache, store
 from .grids import relevant_grid
 from .stages import STAGES
 
-__all__ = ["Result", "Runner", "stage_config", "stage_key", "KILL_ENV"]
+__all__ = [
+    "Result",
+    "Runner",
+    "stage_config",
+    "stage_key",
+    "run_tile",
+    "tile_tasks",
+    "start_template",
+    "finish_template",
+    "KILL_ENV",
+]
 
 log = logging.getLogger("pipeline")
 
@@ -90,18 +102,72 @@ def _maybe_die() -> None:
             os.kill(os.getpid(), signal.SIGKILL)
 
 
+_templates: dict[str, object] = {}  # store path -> Future of its template, written in this process
+_templates_lock = threading.Lock()
+
+
+def start_template(path: str, template, n_tiles: tuple[int, int]):
+    """Write ``template`` into ``path`` in a thread of its own, so that the first tiles compute
+    meanwhile; :func:`run_tile` in this process waits for it before writing. Returns the Future."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="template")
+    fut = pool.submit(store.create_template, path, template, n_tiles)
+    pool.shutdown(wait=False)
+    with _templates_lock:
+        _templates[path] = fut
+    return fut
+
+
+def finish_template(path: str) -> None:
+    """Wait for :func:`start_template`'s work on ``path`` (re-raising its error) and forget it."""
+    with _templates_lock:
+        fut = _templates.pop(path, None)
+    if fut is not None:
+        fut.result()
+
+
 def run_tile(
     stage_name: str, cfg: dict, inputs: dict, path: str, ij: tuple[int, int], window: dict
 ) -> tuple[int, int]:
     """One dask task: compute tile ``ij`` (``window``: dim -> slice) of a tiled stage and write it
-    (data first, then its ``done`` mark)."""
+    (data first, then its ``done`` mark), once the store's template is there."""
     st = STAGES[stage_name]
     if os.environ.get(DELAY_ENV):
         time.sleep(float(os.environ[DELAY_ENV]))
     st_ds = st.tile(cfg, inputs, window)
+    with _templates_lock:
+        fut = _templates.get(path)
+    if fut is not None:
+        fut.result()
     store.write_tile(path, st_ds, window, ij)
     _maybe_die()
     return ij
+
+
+def tile_tasks(stage_name, cfg, inputs, path, tiling, order, key) -> list:
+    """One ``dask.delayed`` :func:`run_tile` per tile in ``order``, named so that dask starts them in
+    that order: among independent tasks dask's ordering runs the greatest key first, so the first
+    tile gets the greatest rank (tests/test_pipeline_runner.py checks that this holds). A fresh
+    token keeps the names unique on a long-lived cluster."""
+    import uuid
+
+    import dask
+
+    token = uuid.uuid4().hex[:12]
+    n = len(order)
+    return [
+        dask.delayed(run_tile, pure=False, traverse=False)(
+            stage_name,
+            cfg,
+            inputs,
+            path,
+            ij,
+            tiling.window(*ij),
+            dask_key_name=f"{stage_name}-{key[:8]}-{n - 1 - rank:06d}-{token}",
+        )
+        for rank, ij in enumerate(order)
+    ]
 
 
 class Runner:
@@ -199,28 +265,25 @@ class Runner:
                 log.warning("%s: %d done tiles of %s are damaged: recomputing them", st.name, len(bad), path)
                 store.reopen(path, bad)
         resumed = state == "partial"
-        if not resumed:
+        if resumed:
+            done = store.done_mask(path)
+        else:
             store.remove(path)
             ds = tiling.dataset
             ds.attrs.update(attrs)
-            store.create_template(path, ds, tiling.n_tiles)
-        import dask
-
-        n = 0
-        for _attempt in range(3):
-            done = store.done_mask(path)
-            todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
-            tasks = [
-                dask.delayed(run_tile, pure=False)(st.name, cfg, inputs, path, ij, tiling.window(*ij))
-                for ij in todo
-            ]
-            self.executor.run(tasks)
-            n += len(todo)
-            try:
-                store.mark_complete(path)
-                break
-            except store.DamagedTiles as exc:  # changed under us since written: compute them again
-                log.warning("%s: %s", st.name, exc)
-        else:
-            raise store.StoreError(f"store {path}: tiles keep failing their checksums; giving up")
-        return ("resumed" if resumed or repaired else "computed"), n
+            if self.executor.address:  # workers elsewhere cannot wait on this process
+                store.create_template(path, ds, tiling.n_tiles)
+            else:  # written while the first tiles compute; their writes wait for it
+                start_template(path, ds, tiling.n_tiles)
+            done = np.zeros(tiling.n_tiles, dtype=bool)
+        todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
+        try:
+            if st.tile_cost is not None and len(todo) > 1:
+                costs = {ij: float(st.tile_cost(cfg, inputs, tiling.window(*ij))) for ij in todo}
+                todo.sort(key=lambda ij: -costs[ij])
+            self.executor.run(tile_tasks(st.name, cfg, inputs, path, tiling, todo, key))
+        finally:
+            finish_template(path)
+        # Every done tile was read back by its writer, or checked by bad_tiles above when resuming.
+        store.mark_complete(path, verify=False)
+        return ("resumed" if resumed or repaired else "computed"), len(todo)

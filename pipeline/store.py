@@ -13,7 +13,8 @@ Life of a tiled store (see README, "Caching and resumption"):
 Damage detection (README, "Reliability"): each tile task reads its region back and records the
 first 64 bits of the sha256 of every variable's decoded values in ``tile_checksum`` before its
 ``done`` mark; the template records ``checksums`` (full sha256 per array) of its coordinates, and
-completion records them for every array. :func:`status` re-hashes a complete store (a truncated,
+completion records them for every array (for a tiled variable: the sha256 of its tile checksums,
+so completion reads no data). :func:`status` re-hashes a complete store (a truncated,
 undecodable or deleted chunk changes the decoded values: a deleted chunk reads as fill_value) and
 says ``"damaged"``; :func:`bad_tiles` finds which tiles to recompute.
 
@@ -152,11 +153,37 @@ def _read(arr):
 
 
 def _array_sums(g, names) -> dict:
+    """Checksum of each array in ``names`` from its stored values: the sha256 of its decoded values,
+    or for a tiled variable of a tiled store :func:`_tiles_digest` of its tiles' checksums."""
+    tiled = _tiled_vars(g)
     out = {}
     for name in names:
         a = _read(g[name])
-        out[name] = "unreadable" if a is None else _digest(a).hex()
+        if a is None:
+            out[name] = "unreadable"
+        elif name in tiled:
+            n_tiles = g[DONE].shape
+            sums = np.zeros(n_tiles, dtype="uint64")
+            for ij, sel in _tile_windows(g, name, n_tiles):
+                sums[ij] = _tile_sum(a[sel])
+            out[name] = _tiles_digest(sums)
+        else:
+            out[name] = _digest(a).hex()
     return out
+
+
+def _tiles_digest(tile_sums) -> str:
+    """A tiled variable's checksum: sha256 of its per-tile checksums (``tile_checksum[..., k]``),
+    so that completion derives it from what the tile tasks recorded, without reading the data
+    again; :func:`damage` recomputes it from the data."""
+    return "tiles:" + _digest(np.asarray(tile_sums, dtype="uint64")).hex()
+
+
+def _tiled_vars(g) -> set[str]:
+    try:
+        return set(_tile_vars(g)) if DONE in g and CHECKSUM in g else set()
+    except Exception:
+        return set()
 
 
 def _dims(arr) -> list:
@@ -216,7 +243,11 @@ def bad_tiles(path: str) -> list[tuple[int, int]] | None:
 
 
 def _bad_tiles(path: str) -> list[tuple[int, int]]:
-    g = _group(path)
+    return _check_tiles(_group(path))
+
+
+def _check_tiles(g) -> list[tuple[int, int]]:
+    """Done tiles whose stored data do not match their ``tile_checksum``."""
     done = _tilewise(g[DONE], g[DONE].shape, False).astype(bool)
     n_tiles = done.shape
     sums = _tilewise(g[CHECKSUM], n_tiles, 0)
@@ -481,10 +512,15 @@ def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) ->
     """Write one tile's data into its region, read it back into its checksums, then (only then)
     set its ``done`` element."""
     _maybe_enospc(path)
-    tile_ds.to_zarr(path, region=region, mode="r+", consolidated=False, zarr_format=2)
+    # The consolidated metadata (written with the template, unchanged until completion) saves
+    # opening every array: half the cost of a region write. xarray does not rewrite it here.
+    tile_ds.to_zarr(path, region=region, mode="r+", consolidated=True, zarr_format=2)
     _fault("tile")
     i, j = tile_index
-    g = _group(path, "r+")
+    import zarr
+
+    # The arrays' metadata as the template consolidated it (unchanged since; a third faster to open).
+    g = zarr.open_group(path, mode="r+", zarr_format=2, use_consolidated=True)
     sums = []
     for name in _tile_vars(g):
         arr = g[name]
@@ -514,11 +550,15 @@ def done_mask(path: str) -> np.ndarray:
     return np.asarray(_tilewise(g[DONE], g[DONE].shape, False), dtype=bool)
 
 
-def mark_complete(path: str) -> None:
-    """Set ``complete=True`` and the ``checksums`` of every array, after checking that every tile is
-    done and still matches its checksum; then re-consolidate the metadata.
+def mark_complete(path: str, *, verify: bool = True) -> None:
+    """Set ``complete=True`` and the ``checksums`` of every array once every tile is done; then
+    re-consolidate the metadata.
 
-    Raises :class:`DamagedTiles` (after clearing their ``done`` marks) where a tile's data changed.
+    The tiled variables' checksums come from ``tile_checksum`` (:func:`_tiles_digest`), which each
+    tile task filled from a read-back of its own data. With ``verify``, every done tile is first
+    read again and checked against it: :class:`DamagedTiles` (after clearing their ``done`` marks)
+    where a tile's data changed. The runner passes ``verify=False`` for tiles it has just written
+    and read back (or checked with :func:`bad_tiles` when it resumed): one read of the data fewer.
     Both metadata writes are atomic (zarr writes a temp file and renames it); readers go by the
     consolidated metadata, which says complete only after the last one.
     """
@@ -526,14 +566,28 @@ def mark_complete(path: str) -> None:
 
     if not done_mask(path).all():
         raise StoreError(f"store {path} has tiles missing; not marking it complete")
-    bad = bad_tiles(path)
-    if bad is None:
-        raise StoreError(f"store {path}: the arrays' metadata cannot be read; not marking it complete")
+    try:
+        g = _group(path, "r+")
+        bad = _check_tiles(g) if verify else []
+        names = _tile_vars(g)
+        tile_sums = _read(g[CHECKSUM])
+    except Exception:  # garbled .zarray/.zattrs of an array, a missing array
+        raise StoreError(
+            f"store {path}: the arrays' metadata cannot be read; not marking it complete"
+        ) from None
     if bad:
         reopen(path, bad)
         raise DamagedTiles(path, bad)
-    g = _group(path, "r+")
-    sums = _array_sums(g, sorted(n for n, _ in g.arrays()))
+    if tile_sums is None:
+        raise StoreError(f"store {path}: tile checksums unreadable; not marking it complete")
+    # Coordinates were hashed when the template was written and are never written again (a store
+    # whose coordinates are damaged is rebuilt, not completed); tiles and marks are hashed here.
+    recorded = dict(g.attrs).get("checksums")
+    recorded = recorded if isinstance(recorded, dict) else {}
+    sums = {n: v for n, v in recorded.items() if n not in (*names, DONE, CHECKSUM)}
+    sums.update({name: _tiles_digest(tile_sums[..., k]) for k, name in enumerate(names)})
+    sums.update(_array_sums(g, sorted(n for n, _ in g.arrays() if n not in sums)))
+    sums = dict(sorted(sums.items()))
     _fault("complete")
     # The one step that completes the store: zarr and xarray read the root attrs from .zattrs
     # (written atomically); .zmetadata (the arrays' metadata, unchanged here) is refreshed after.

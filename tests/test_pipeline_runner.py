@@ -68,3 +68,33 @@ def test_foreign_key_at_the_path_is_not_reused(cfg):
     g.attrs["cache_key"] = "0" * 64
     zarr.consolidate_metadata(res.path, zarr_format=2)
     assert _run(cfg).status == "computed"
+
+
+def test_tiles_start_in_the_order_given(monkeypatch):
+    """tile_tasks names its tasks so that dask's local scheduler starts them in the given order
+    (the runner passes costly tiles first); checked on one thread with a shuffled order."""
+    import dask
+
+    from pipeline import run as run_mod
+    from pipeline.stages.base import Tiling
+
+    started = []
+    monkeypatch.setattr(run_mod, "run_tile", lambda name, cfg, inputs, path, ij, window: started.append(ij))
+    tiling = Tiling(xr.Dataset(coords={"y": np.arange(16), "x": np.arange(16)}), ("y", "x"), (4, 4))
+    order = [(i, j) for i in range(4) for j in range(4)]
+    np.random.default_rng(1).shuffle(order)
+    order = [tuple(ij) for ij in order]
+    tasks = run_mod.tile_tasks("steps", {}, {}, "p", tiling, order, "k" * 64)
+    dask.compute(*tasks, scheduler="threads", num_workers=1)
+    assert started == order
+
+
+def test_template_written_beside_the_first_tiles(cfg):
+    """Locally the template is written in its own thread while tiles compute; no Future is left
+    behind, and the store is complete and equals walker's counts (checked elsewhere) either way."""
+    from pipeline import run as run_mod
+
+    res = _run(cfg)
+    assert res.status == "computed"
+    assert run_mod._templates == {}
+    assert xr.open_zarr(res.path).attrs["complete"] is True

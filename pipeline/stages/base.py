@@ -57,6 +57,9 @@ class Stage:
     extra_inputs: Callable[[dict], dict] | None = None
     summary: Callable | None = None  # ds -> dict, written as JSON next to the store
     applies: Callable[[dict], bool] = field(default=lambda cfg: True)  # e.g. only at one gamma
+    # (cfg, inputs, window) -> relative cost of a tile (any unit); the runner starts costly tiles
+    # first, so that the last tiles to finish are short ones (largest-first balances the cores)
+    tile_cost: Callable | None = None
 
     def inputs(self, cfg: dict) -> dict:
         """Input stores: label -> (stage name, config). By default each of ``needs`` under ``cfg``;

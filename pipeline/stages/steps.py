@@ -45,10 +45,22 @@ def capture_spec(cfg: dict, attractor_attrs: dict | None) -> dict:
     return {"points": pts.tolist(), "radius": float(r), "period": int(pts.shape[0])}
 
 
+_ATTRS_CACHE: dict[str, dict] = {}
+
+
 def _attractor_attrs(path: str | None) -> dict | None:
+    # Read once per process and complete store (every tile of a run asks): a complete store does
+    # not change, and one rebuilt at the same path has the same key, hence the same orbit.
     from .. import store
 
-    return store.read_attrs(path) if path else None
+    if not path:
+        return None
+    if path not in _ATTRS_CACHE:
+        attrs = store.read_attrs(path)
+        if attrs is None or attrs.get("complete") is not True:
+            return attrs
+        _ATTRS_CACHE[path] = attrs
+    return _ATTRS_CACHE[path]
 
 
 def _capture_inputs(cfg: dict) -> dict:
@@ -127,21 +139,48 @@ def template(cfg: dict) -> Tiling:
     return Tiling(ds, ("y", "x"), tuple(chunk))
 
 
-def tile(cfg: dict, inputs: dict, window: dict):
-    import numpy as np
-    import xarray as xr
-
+def _kernel(cfg: dict, inputs: dict):
     import walker
 
-    from ..refine import refine_tile
-
-    g, n_max = cfg["grid"], cfg["steps"]["n_max"]
+    n_max = cfg["steps"]["n_max"]
     cap = capture_spec(cfg, _attractor_attrs(inputs.get("attractor")))
     capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None
     settings = grids.settings(cfg["integrator"])
 
     def kernel(th, dth):
         return walker.count_steps_serial(th, dth, cfg["gamma"], n_max, settings=settings, capture=capture)
+
+    return kernel
+
+
+COST_SAMPLE = 16  # tile_cost runs every COST_SAMPLE-th row and column: 1/256 of a tile's points
+
+
+def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
+    """Seconds the kernel takes on every 16th row and column of the tile (about 0.4 % of its work):
+    the runner's estimate of the tile's cost, to start the costly ones (those with much of B and
+    long transients) first."""
+    import time
+
+    th, dth = grids.points(cfg["grid"], window)
+    k = COST_SAMPLE
+    th, dth = th[k // 2 :: k, k // 2 :: k], dth[k // 2 :: k, k // 2 :: k]
+    if th.size == 0:
+        th, dth = th[:1, :1], dth[:1, :1]
+    kernel = _kernel(cfg, inputs)
+    t0 = time.perf_counter()
+    kernel(th, dth)
+    return time.perf_counter() - t0
+
+
+def tile(cfg: dict, inputs: dict, window: dict):
+    import numpy as np
+    import xarray as xr
+
+    from ..refine import refine_tile
+
+    g, n_max = cfg["grid"], cfg["steps"]["n_max"]
+    kernel = _kernel(cfg, inputs)
 
     if g["refine"] > 1:
         ys, xs = window["y"], window["x"]
@@ -180,6 +219,16 @@ STAGE = Stage(
     template=template,
     tile=tile,
     extra_inputs=_capture_inputs,
+    tile_cost=tile_cost,
 )
 
-__all__ = ["STAGE", "BASIN_RULE", "CAPTURE_RULE", "REFINE_RULE", "capture_spec", "template", "tile"]
+__all__ = [
+    "STAGE",
+    "BASIN_RULE",
+    "CAPTURE_RULE",
+    "REFINE_RULE",
+    "capture_spec",
+    "template",
+    "tile",
+    "tile_cost",
+]
