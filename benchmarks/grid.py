@@ -4,13 +4,15 @@
     python benchmarks/grid.py --sizes 256 --n-max 50 100 200 400
 
 gamma = 0.011 in the rotated window (u in [-0.04, 0.02], v in [0.2, 1]). For each size it prints the
-wall time and points/s of the steps stage run by the pipeline (dask threads, one per core, tiles of
+wall time and points/s of the steps stage run by the pipeline (dask threads, cores + 1, tiles of
 ``--chunk``, zarr writes, cache into a temp dir) and of ``walker.count_steps`` alone (numba threads
 over the same points), their ratio (the pipeline's overhead), and the peak RSS above the baseline
 (sampled every 20 ms with psutil). Then the same at the smallest size for each ``--n-max``
 (time versus n_max: the points of B dominate the cost, n_max strides each).
-``ovh``: the steps stage's own time over walker alone; ``ovh+att``: with the attractor stage that
-the steps stage needs first (the stable orbit for early capture; walker alone is handed that orbit).
+Each row is the best of ``--repeats`` runs of both (default 3), alternating. ``ovh``: the steps
+stage's own time over walker alone; ``ovh+att``: with the attractor stage that the steps stage needs
+first (the stable orbit for early capture; walker alone is handed that orbit). ``--threads``: dask
+threads (default: the pipeline's, cores + 1).
 Targets on 2 cores: 1024^2 <= 60 s, overhead <= 10 %, peak memory <= 1 GiB and flat in the grid size.
 """
 
@@ -58,7 +60,7 @@ class PeakRSS:
         return (self.peak - self.base) / 2**20
 
 
-def pipeline_run(size, n_max, chunk, root):
+def pipeline_run(size, n_max, chunk, root, threads=0):
     """Wall time of the steps stage through the pipeline (fresh store), and the store path."""
     from pipeline.execute import Executor
     from pipeline.results import compose
@@ -78,7 +80,7 @@ def pipeline_run(size, n_max, chunk, root):
         ],
         gamma=GAMMA,
     )
-    ex = Executor("", 0, progress=False)
+    ex = Executor("", threads, progress=False)
     t0 = time.perf_counter()
     res = Runner(ex).ensure("steps", cfg)
     wall = time.perf_counter() - t0
@@ -107,23 +109,30 @@ def walker_run(cfg, path):
     return time.perf_counter() - t0, out
 
 
-def measure(size, n_max, chunk) -> str:
-    """One table row: pipeline and walker-alone timings, overhead, peak memory, basin fraction."""
+def measure(size, n_max, chunk, repeats=1, threads=0) -> str:
+    """One table row: pipeline and walker-alone timings (best of ``repeats``, the two alternating so
+    that load from elsewhere hits both alike), overhead, peak memory, basin fraction."""
     import xarray as xr
 
-    root = tempfile.mkdtemp(prefix="walkbasin_bench_")
-    try:
-        with PeakRSS() as mem:
-            wall_p, wall_s, path, cfg = pipeline_run(size, n_max, chunk, root)
-        wall_w, out = walker_run(cfg, path)
-        same = np.array_equal(xr.open_zarr(path)["steps"].values, out[0])
-    finally:
-        shutil.rmtree(root, ignore_errors=True)
+    best = [np.inf, np.inf, np.inf]
+    peak = 0.0
+    for _ in range(repeats):
+        root = tempfile.mkdtemp(prefix="walkbasin_bench_")
+        try:
+            with PeakRSS() as mem:
+                wall_p, wall_s, path, cfg = pipeline_run(size, n_max, chunk, root, threads)
+            wall_w, out = walker_run(cfg, path)
+            same = np.array_equal(xr.open_zarr(path)["steps"].values, out[0])
+        finally:
+            shutil.rmtree(root, ignore_errors=True)
+        best = [min(b, x) for b, x in zip(best, (wall_p, wall_s, wall_w), strict=True)]
+        peak = max(peak, mem.peak_mib)
+    wall_p, wall_s, wall_w = best
     n = size * size
     return (
         f"{size:>5}^2 {n_max:>5} {wall_p:>10.2f} {n / wall_p:>10.0f} "
         f"{wall_w:>9.2f} {n / wall_w:>10.0f} {wall_s / wall_w - 1:>7.1%} {wall_p / wall_w - 1:>7.1%} "
-        f"{mem.peak_mib:>8.0f} {float((out[0] >= n_max).mean()):>6.3f}"
+        f"{peak:>8.0f} {float((out[0] >= n_max).mean()):>6.3f}"
         + ("" if same else "  (MISMATCH pipeline vs walker!)")
     )
 
@@ -135,6 +144,8 @@ def main(argv=None):
         "--n-max", type=int, nargs="+", default=[50, 100], help="n_max values at the smallest size"
     )
     ap.add_argument("--chunk", type=int, default=256, help="tile size (at most size/4: >= 16 tiles)")
+    ap.add_argument("--repeats", type=int, default=3, help="best of this many runs of each")
+    ap.add_argument("--threads", type=int, default=0, help="dask threads (0: the pipeline's default)")
     args = ap.parse_args(argv)
 
     import walker
@@ -150,7 +161,7 @@ def main(argv=None):
     )
     runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200]
     for n_max, size in runs:
-        print(measure(size, n_max, args.chunk))
+        print(measure(size, n_max, args.chunk, args.repeats, args.threads))
 
 
 if __name__ == "__main__":

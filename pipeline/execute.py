@@ -1,7 +1,11 @@
-"""Running a list of dask tasks: local threads (one per core) or an existing dask.distributed cluster.
+"""Running a list of dask tasks: local threads (cores + 1) or an existing dask.distributed cluster.
 
 One level of parallelism: each task runs a serial, GIL-releasing numba kernel
 (``walker.count_steps_serial``), and the threads (or the cluster's workers) run tasks side by side.
+Locally there is one thread more than cores: while a task writes its tile (waiting on zarr's I/O
+thread for about 30 ms) the others keep every core computing (measured at 1024^2 on 2 cores: the
+steps stage's overhead over walker alone 6-10 % with 3 threads, 10-11 % with 2; benchmarks/grid.py
+--threads).
 A progress bar shows on stages that take longer than a second.
 """
 
@@ -21,7 +25,7 @@ class Executor:
 
     def __init__(self, address: str = "", num_workers: int = 0, progress: bool = True):
         self.address = address
-        self.num_workers = num_workers or os.cpu_count() or 1
+        self.num_workers = num_workers or (os.cpu_count() or 1) + 1
         self.progress = progress
         self._client = None
 

@@ -156,8 +156,9 @@ def tile_tasks(stage_name, cfg, inputs, path, tiling, order, key) -> list:
 
     token = uuid.uuid4().hex[:12]
     n = len(order)
+    task = dask.delayed(run_tile, pure=False, traverse=False)
     return [
-        dask.delayed(run_tile, pure=False, traverse=False)(
+        task(
             stage_name,
             cfg,
             inputs,
@@ -284,6 +285,7 @@ class Runner:
             self.executor.run(tile_tasks(st.name, cfg, inputs, path, tiling, todo, key))
         finally:
             finish_template(path)
-        # Every done tile was read back by its writer, or checked by bad_tiles above when resuming.
+        # Each tile's checksums are its writer's (of the values written) or were checked against the
+        # data by bad_tiles above when resuming; a later cache check re-reads everything.
         store.mark_complete(path, verify=False)
         return ("resumed" if resumed or repaired else "computed"), len(todo)

@@ -10,8 +10,8 @@ Life of a tiled store (see README, "Caching and resumption"):
    was killed half way has no ``done`` mark and is simply written again.
 3. :func:`mark_complete` sets ``complete=True`` once every ``done`` element is True.
 
-Damage detection (README, "Reliability"): each tile task reads its region back and records the
-first 64 bits of the sha256 of every variable's decoded values in ``tile_checksum`` before its
+Damage detection (README, "Reliability"): each tile task records the first 64 bits of the sha256
+of every variable's values as written (cast to the stored dtype) in ``tile_checksum`` before its
 ``done`` mark; the template records ``checksums`` (full sha256 per array) of its coordinates, and
 completion records them for every array (for a tiled variable: the sha256 of its tile checksums,
 so completion reads no data). :func:`status` re-hashes a complete store (a truncated,
@@ -497,10 +497,13 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
     tmp = _tmp_path(path)
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     try:
-        ds.to_zarr(tmp, mode="w", compute=False, consolidated=True, zarr_format=2)
+        ds.to_zarr(tmp, mode="w", compute=False, consolidated=False, zarr_format=2)
         g = _group(tmp, "r+")
         fixed = sorted(n for n, _ in g.arrays() if n not in (*names, DONE, CHECKSUM))
-        g.attrs["checksums"] = _array_sums(g, fixed)  # coordinates: written once, here
+        # Coordinates: written once, here; hashed from the values written (in the stored dtype).
+        g.attrs["checksums"] = {
+            n: _digest(np.asarray(ds[n].values).astype(g[n].dtype, copy=False)).hex() for n in fixed
+        }
         zarr.consolidate_metadata(tmp, zarr_format=2)
         _fault("template")
         _rename_into_place(tmp, path)
@@ -509,23 +512,23 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
-    """Write one tile's data into its region, read it back into its checksums, then (only then)
-    set its ``done`` element."""
+    """Write one tile's data into its region, record the checksums of the values written, then
+    (only then) set its ``done`` element."""
+    import zarr
+
     _maybe_enospc(path)
     # The consolidated metadata (written with the template, unchanged until completion) saves
     # opening every array: half the cost of a region write. xarray does not rewrite it here.
     tile_ds.to_zarr(path, region=region, mode="r+", consolidated=True, zarr_format=2)
     _fault("tile")
     i, j = tile_index
-    import zarr
-
-    # The arrays' metadata as the template consolidated it (unchanged since; a third faster to open).
     g = zarr.open_group(path, mode="r+", zarr_format=2, use_consolidated=True)
-    sums = []
-    for name in _tile_vars(g):
-        arr = g[name]
-        sel = tuple(region.get(d, slice(None)) for d in _dims(arr))
-        sums.append(_tile_sum(np.asarray(arr[sel])))
+    # The values as stored: cast to the array's dtype as the write did. Not read back: the writes
+    # raise on failure, and every later check (cache hit, reader, resume) re-reads and compares.
+    sums = [
+        _tile_sum(np.asarray(tile_ds[name].values).astype(g[name].dtype, copy=False))
+        for name in _tile_vars(g)
+    ]
     g[CHECKSUM][i, j, :] = np.array(sums, dtype=np.uint64)
     g[DONE][i, j] = True
 
@@ -555,10 +558,10 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     re-consolidate the metadata.
 
     The tiled variables' checksums come from ``tile_checksum`` (:func:`_tiles_digest`), which each
-    tile task filled from a read-back of its own data. With ``verify``, every done tile is first
-    read again and checked against it: :class:`DamagedTiles` (after clearing their ``done`` marks)
-    where a tile's data changed. The runner passes ``verify=False`` for tiles it has just written
-    and read back (or checked with :func:`bad_tiles` when it resumed): one read of the data fewer.
+    tile task filled from the values it wrote. With ``verify``, every done tile is first read again
+    and checked against it: :class:`DamagedTiles` (after clearing their ``done`` marks) where a
+    tile's data differ. The runner passes ``verify=False`` (it checked resumed tiles with
+    :func:`bad_tiles`; every later cache check and reader re-reads the data): no read of the data.
     Both metadata writes are atomic (zarr writes a temp file and renames it); readers go by the
     consolidated metadata, which says complete only after the last one.
     """

@@ -162,11 +162,13 @@ def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
     long transients) first."""
     import time
 
-    th, dth = grids.points(cfg["grid"], window)
+    import numpy as np
+
     k = COST_SAMPLE
-    th, dth = th[k // 2 :: k, k // 2 :: k], dth[k // 2 :: k, k // 2 :: k]
-    if th.size == 0:
-        th, dth = th[:1, :1], dth[:1, :1]
+    ys, xs = window["y"], window["x"]
+    rows = np.arange(ys.start + min(k // 2, ys.stop - ys.start - 1), ys.stop, k)
+    cols = np.arange(xs.start + min(k // 2, xs.stop - xs.start - 1), xs.stop, k)
+    th, dth = grids.points_at(cfg["grid"], *np.meshgrid(rows, cols, indexing="ij"))
     kernel = _kernel(cfg, inputs)
     t0 = time.perf_counter()
     kernel(th, dth)
