@@ -21,9 +21,12 @@ lattice beyond the window) and ``start(rows, cols) -> (theta1, dtheta1)``, the g
 **End states** of filled points: ``steps == 0`` -> the start point itself (exact: the kernel returns
 the start point for an orbit that takes no step); ``steps == n_max`` -> the end state of the cell's
 lower-left corner sample, *if* the end states of all samples of the block agree to ``end_tol``
-(1e-12: they all reached the same point of the stable orbit, e.g. by early capture), otherwise the
-point is computed; ``0 < steps < n_max`` -> NaN (the start of the failing step is not known without
-the orbit; ``computed`` says which end states are real).
+(1e-12: they all reached the same point of the stable orbit, e.g. by early capture), else NaN (a
+chaotic attractor, or a periodic one reached at different phases: the label is as safe as any
+other filled label, the end state is not provable without the orbit, and filling lets refinement
+skip the interior of B, n_max strides a point, where there is no early capture); ``0 < steps <
+n_max`` -> NaN (the start of the failing step is not known without the orbit). ``computed`` says
+which end states are real.
 
 **Safety rule and when it fails.** A fine point is filled only if no sample within ``M`` coarse
 cells (``M R`` fine points) of its cell differs from its corners. A region of another label is
@@ -125,10 +128,9 @@ def refine_tile(
     if zero.any():
         t0, d0 = start(J[zero], I[zero])
         th_end[zero], dth_end[zero] = t0, d0
-    walk = filled & (steps == n_max)
-    walk_ok = walk & agree[kj, ki]
+    walk_ok = filled & (steps == n_max) & agree[kj, ki]
     th_end[walk_ok], dth_end[walk_ok] = cth[lj, li][walk_ok], cdth[lj, li][walk_ok]
-    todo = (~on_sample & ~filled) | (walk & ~walk_ok)
+    todo = ~on_sample & ~filled
     if todo.any():
         s, a, b, f = compute(J[todo], I[todo])
         steps[todo], th_end[todo], dth_end[todo], fall[todo] = s, a, b, f

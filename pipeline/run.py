@@ -150,23 +150,18 @@ def tile_tasks(stage_name, cfg, inputs, path, tiling, order, key) -> list:
     that order: among independent tasks dask's ordering runs the greatest key first, so the first
     tile gets the greatest rank (tests/test_pipeline_runner.py checks that this holds). A fresh
     token keeps the names unique on a long-lived cluster."""
+    import functools
     import uuid
 
     import dask
 
     token = uuid.uuid4().hex[:12]
     n = len(order)
-    task = dask.delayed(run_tile, pure=False, traverse=False)
+    # The arguments shared by every tile ride in a partial: dask does not walk into it (it would
+    # search the whole config for dask collections once per task).
+    task = dask.delayed(functools.partial(run_tile, stage_name, cfg, inputs, path), pure=False)
     return [
-        task(
-            stage_name,
-            cfg,
-            inputs,
-            path,
-            ij,
-            tiling.window(*ij),
-            dask_key_name=f"{stage_name}-{key[:8]}-{n - 1 - rank:06d}-{token}",
-        )
+        task(ij, tiling.window(*ij), dask_key_name=f"{stage_name}-{key[:8]}-{n - 1 - rank:06d}-{token}")
         for rank, ij in enumerate(order)
     ]
 

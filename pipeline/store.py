@@ -567,10 +567,14 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     """
     import zarr
 
-    if not done_mask(path).all():
-        raise StoreError(f"store {path} has tiles missing; not marking it complete")
     try:
         g = _group(path, "r+")
+        done = _read(g[DONE])
+    except Exception:
+        done = None
+    if done is None or not done.all():
+        raise StoreError(f"store {path} has tiles missing; not marking it complete")
+    try:
         bad = _check_tiles(g) if verify else []
         names = _tile_vars(g)
         tile_sums = _read(g[CHECKSUM])
@@ -589,6 +593,7 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     recorded = recorded if isinstance(recorded, dict) else {}
     sums = {n: v for n, v in recorded.items() if n not in (*names, DONE, CHECKSUM)}
     sums.update({name: _tiles_digest(tile_sums[..., k]) for k, name in enumerate(names)})
+    sums.update({DONE: _digest(done).hex(), CHECKSUM: _digest(tile_sums).hex()})  # as read just now
     sums.update(_array_sums(g, sorted(n for n, _ in g.arrays() if n not in sums)))
     sums = dict(sorted(sums.items()))
     _fault("complete")

@@ -94,6 +94,28 @@ def test_thick_features_are_exact(refine):
     assert mid.any() and np.all(np.isnan(out["th"][mid]))  # not provable: NaN, computed=False
 
 
+def test_basin_without_a_common_end_state_is_filled_with_nan():
+    """A chaotic attractor: every point of B ends somewhere else. Its interior is still filled (the
+    label is as safe as any), with NaN end states and computed=False; computed points keep theirs."""
+    R = 4
+    base_compute, start = synthetic(thick_shapes(R))
+
+    def compute(j, i):
+        s, th_end, dth_end, fall = base_compute(j, i)
+        scatter = 1e-3 * np.sin(np.asarray(j, dtype=float) * 12.9898 + np.asarray(i, dtype=float) * 78.233)
+        return s, np.where(s == N_MAX, 0.25 + scatter, th_end), dth_end, fall
+
+    shape = (128, 128)
+    s, th, _, f = full(compute, shape)
+    out = run_tiles(compute, start, shape, 32, R, 1)
+    np.testing.assert_array_equal(out["steps"], s)
+    np.testing.assert_array_equal(out["fall"], f)
+    walk = ~out["computed"] & (s == N_MAX)
+    assert walk.sum() > 50 and np.all(np.isnan(out["th"][walk]))
+    c = out["computed"]
+    np.testing.assert_array_equal(out["th"][c], th[c])
+
+
 def test_thin_slit_between_sample_rows_is_missed_on_a_sample_row_it_is_exact():
     R = 4
 

@@ -2,16 +2,19 @@
 
 Why a Taylor method: the right-hand side needs only ``sin``/``cos`` of ``theta1 - gamma`` and of
 ``theta2``; their Taylor coefficients follow from cheap recurrences (``S' = C x'``, ``C' = -S x'``),
-so one step of order N costs four transcendental calls and about ``3 N^2`` multiply-adds, and gives
-the solution on the whole step as a polynomial. The radius of convergence of the solution is about
-pi/2 everywhere (the separatrix solution ``4 atan(e^t) - pi`` has its poles at ``t = +-i pi/2``), even
-near the saddle, so steps stay large during slow passages.
+and the conserved stance energy turns ``(x')^2 - cos x`` into ``2E - 3 cos x``, so one step of order
+N costs four transcendental calls and about ``5 N^2 / 2`` multiply-adds, and gives the solution on
+the whole step as a polynomial (about 7 steps a stride at the default tolerance). The radius of
+convergence of the solution is about pi/2 everywhere (the separatrix solution ``4 atan(e^t) - pi``
+has its poles at ``t = +-i pi/2``), even near the saddle, so steps stay large during slow passages.
 
 Event location works on that polynomial (the integrator's own interpolant): the heelstrike function
 ``g = 2 theta1 - theta2`` and its derivative are scanned on sub-intervals no longer than ``dt_scan``;
 a sign change of ``g'`` inside a sub-interval triggers a search for the extremum, so a grazing
 contact (``g`` rising just above zero and falling back within a few hundredths) is never stepped
-over. Roots are refined with a safeguarded Newton iteration to machine precision.
+over. Where a bound on ``|g'|`` over the step shows that ``g`` cannot change sign for longer than
+``dt_scan``, the scan skips ahead by that much (no contact can be missed there). Roots are refined
+with a safeguarded Newton iteration to machine precision.
 
 Coordinates inside the kernel: ``x = theta1 - gamma`` (so the saddle is at ``x = 0``), ``v = theta1'``,
 ``y = theta2``, ``w = theta2'``.

@@ -72,8 +72,8 @@ REFINE_RULE = (
     "boundary refinement (pipeline.refine): the kernel ran on every refine-th row and column and on "
     "every point whose coarse cell's block of (2 refine_margin + 2)^2 samples disagrees in steps or "
     "fall; other points (computed=False) carry the block's label; their end state is the start point "
-    "(steps == 0), the corner sample's (steps == n_max, all samples within 1e-12) or NaN (0 < steps "
-    "< n_max)"
+    "(steps == 0), the corner sample's (steps == n_max, all samples within 1e-12) or NaN (any other "
+    "case: not provable without the orbit)"
 )
 BASIN_RULE = "in_basin = steps == n_max (walked n_max steps, hence also basin_check: the two counts agree)"
 
