@@ -101,13 +101,15 @@ def _job(cfg: DictConfig) -> None:
         print(storage_error(exc), file=sys.stderr)
         raise SystemExit(2) from None
     counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
-    root = os.path.abspath(os.path.join(cfg.output.root, "store"))
+    from .store import normalize_root
+
+    root = normalize_root(cfg.output.root) + "/store"
     print(
         f"results: {root} ({counts['computed']} computed, {counts['resumed']} resumed, "
         f"{counts['cached']} cached)"
     )
     for r in results:
-        print(f"  {r.stage:<10} {r.status:<8} {os.path.abspath(r.path)}")
+        print(f"  {r.stage:<10} {r.status:<8} {r.path}")
     print(f"run dir (logs, figures): {os.path.abspath(run_dir)}")
 
 

@@ -277,18 +277,40 @@ def _gamma(key, val):
         _fail(key, "a finite slope in (0, 0.1)", val)
 
 
+def _writable_url(key, url):
+    """An fsspec URL (s3://, gs://, memory://, ...): its protocol known and installed, and a probe
+    object written and removed there."""
+    import uuid
+
+    try:
+        import fsspec
+
+        fs, root = fsspec.core.url_to_fs(url)
+    except (ImportError, ValueError) as exc:
+        _fail(key, f"a directory path or an fsspec URL whose protocol is installed ({exc})", url)
+    probe = f"{root.rstrip('/')}/.walkbasin-probe-{uuid.uuid4().hex[:8]}"
+    try:
+        with fs.open(probe, "wb") as f:
+            f.write(b"")
+        fs.rm(probe)
+    except Exception as exc:  # credentials, a missing bucket, no network: each backend its own type
+        _fail(key, f"a URL this process can write to ({type(exc).__name__})", url)
+
+
 def _writable(key, path):
     if not isinstance(path, str) or not path.strip() or "\0" in path:
         _fail(key, "a non-empty directory path", path)
+    if path.startswith("file://"):
+        path = path[len("file://") :] or "/"
+    elif "://" in path:
+        _writable_url(key, path)
+        return
     absolute = os.path.abspath(path)
     if len(absolute.encode(errors="replace")) > 3000 or any(
         len(part.encode(errors="replace")) > 200 for part in absolute.split(os.sep)
     ):
         # Room for store/<stage>/gamma=...-<hash8>.zarr.tmp-<pid>-<rand>/<var>/.zarray below it.
         _fail(key, "a directory path of at most 3000 bytes, each name at most 200 bytes", path)
-    if "://" in path:
-        # Atomic renames and O_EXCL locks need a POSIX file system (local or shared).
-        _fail(key, "a local or shared file-system directory path (URLs are not supported)", path)
     p = os.path.abspath(path)
     while not os.path.exists(p):
         parent = os.path.dirname(p)

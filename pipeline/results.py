@@ -62,15 +62,14 @@ def open_path(store_path: str, *, verify: bool = True):
     """Open a store with ``xarray.open_zarr``, refusing one that is not complete, was written under
     another schema version, or (``verify``: every array re-hashed) whose data no longer match the
     checksums recorded when it was completed (a truncated, garbled or deleted chunk)."""
-    import os
 
     import xarray as xr
 
     from .cache import SCHEMA_VERSION
-    from .store import damage, read_attrs
+    from .store import damage, exists, read_attrs
 
     attrs = read_attrs(store_path)
-    if attrs is None or not os.path.exists(store_path):
+    if attrs is None or not exists(store_path):
         raise IncompleteStore(
             f"no store at {store_path}: run `python -m pipeline` with the same overrides first"
         )

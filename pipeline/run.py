@@ -85,9 +85,8 @@ def stage_path(stage_name: str, cfg: dict, key: str | None = None) -> str:
     """Where the store of ``stage_name`` under ``cfg`` lives (absolute for local paths)."""
     st = STAGES[stage_name]
     key = key or stage_key(stage_name, cfg)
-    root = cfg["output"]["root"]
     # Absolute, so that dask workers with another working directory write the same store.
-    root = os.path.abspath(root)
+    root = store.normalize_root(cfg["output"]["root"])
     return store.store_path(root, st.name, key, cfg["gamma"] if st.per_gamma else None)
 
 

@@ -24,6 +24,11 @@ with ``O_CREAT | O_EXCL``; a lock whose process has died on this host is broken)
 
 Stores use zarr format 2 with consolidated metadata, so ``xarray.open_zarr(path)`` opens them
 quickly and without warnings.
+
+At an fsspec URL (:func:`is_url`: ``s3://``, ``gs://``, ``memory://``...) there is neither an atomic
+rename nor ``O_EXCL``: templates and whole stores are written in place (``complete`` and the
+checksums come last, so a torn one is never trusted and is rebuilt), there are no temp dirs, and
+:func:`lock` does not lock (one writer per store is the user's to arrange there).
 """
 
 from __future__ import annotations
@@ -314,9 +319,39 @@ def damage(path: str) -> str | None:
     return None
 
 
+def is_url(path: str) -> bool:
+    """True for an fsspec URL (``s3://bucket/walkbasin``, ``gs://...``, ``memory://...``): stores there
+    are written in place, without the lock and the temp-and-rename of a POSIX file system (module
+    docstring). ``file://`` roots are made plain paths by :func:`normalize_root` first."""
+    return "://" in str(path)
+
+
+def normalize_root(root: str) -> str:
+    """``output.root`` as the runner uses it: an absolute local path (``file://`` stripped) or a URL."""
+    if str(root).startswith("file://"):
+        root = str(root)[len("file://") :]
+    return str(root).rstrip("/") if is_url(root) else os.path.abspath(root)
+
+
+def _fs(path: str):
+    import fsspec
+
+    return fsspec.core.url_to_fs(path)
+
+
+def exists(path: str) -> bool:
+    """Whether anything is at ``path`` (a local path or a URL)."""
+    if is_url(path):
+        fs, p = _fs(path)
+        return fs.exists(p)
+    return os.path.exists(path)
+
+
 def store_path(root: str, stage: str, key: str, gamma: float | None) -> str:
     """``<root>/store/<stage>/gamma=<g>-<hash8>.zarr`` (``<hash8>.zarr`` for stages over all gammas)."""
     name = f"{key[:8]}.zarr" if gamma is None else f"gamma={float(gamma):g}-{key[:8]}.zarr"
+    if is_url(root):
+        return "/".join([root.rstrip("/"), "store", stage, name])
     return os.path.join(root, "store", stage, name)
 
 
@@ -350,7 +385,7 @@ def read_attrs(path: str) -> dict | None:
     """Root attrs of the store at ``path`` (None where there is no readable store)."""
     import zarr
 
-    if not os.path.exists(os.path.join(path, ".zattrs")):
+    if not exists(path.rstrip("/") + "/.zattrs" if is_url(path) else os.path.join(path, ".zattrs")):
         return None
     try:
         return dict(zarr.open_group(path, mode="r", zarr_format=2).attrs)
@@ -364,7 +399,7 @@ def status(path: str, key: str, code: str | None = None, *, verify: bool = True)
     longer match its checksums: see :func:`damage`; only checked with ``verify``)."""
     attrs = read_attrs(path)
     if attrs is None:
-        return "mismatch" if os.path.exists(path) else "missing"
+        return "mismatch" if exists(path) else "missing"
     if attrs.get("cache_key") != key or attrs.get("schema_version") != SCHEMA_VERSION:
         return "mismatch"
     if code is not None and attrs.get("code_version") != code:
@@ -378,11 +413,18 @@ def status(path: str, key: str, code: str | None = None, *, verify: bool = True)
 
 def remove(path: str) -> None:
     """Delete a store that must not be reused (foreign key, old schema, torn template)."""
+    if is_url(path):
+        fs, p = _fs(path)
+        if fs.exists(p):
+            fs.rm(p, recursive=True)
+        return
     shutil.rmtree(path, ignore_errors=True)
 
 
 def remove_temps(path: str) -> None:
     """Delete ``<path>.tmp-*`` left by writers that died (call only while holding the store's lock)."""
+    if is_url(path):
+        return  # written in place there: no temps
     import glob
 
     for tmp in glob.glob(glob.escape(path) + ".tmp-*"):
@@ -407,6 +449,10 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
     process that died on this host (SIGKILL) is broken; one from another host is waited for until
     ``timeout`` seconds, then :class:`StoreError` says which file to remove.
     """
+    if is_url(path):
+        # No O_EXCL on object stores: one writer per store is the user's to arrange there (README).
+        yield
+        return
     lock_path = path + ".lock"
     os.makedirs(os.path.dirname(lock_path) or ".", exist_ok=True)
     me = f"{socket.gethostname()} {os.getpid()}"
@@ -434,7 +480,7 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
 
 def clear_stale_lock(path: str) -> None:
     """Remove ``<path>.lock`` if the process that held it died on this host (tidying after a crash)."""
-    if os.path.exists(path + ".lock"):
+    if not is_url(path) and os.path.exists(path + ".lock"):
         _break_if_stale(path + ".lock")
 
 
@@ -469,7 +515,20 @@ def _tmp_path(path: str) -> str:
     return f"{path}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
 
 
+def _staging(path: str) -> str:
+    """Where a store is written before it is in place: a temp dir next to it on a file system; the
+    path itself at a URL (no atomic rename there: a torn store lacks ``complete`` and its key or
+    checksums, and is rebuilt)."""
+    if is_url(path):
+        remove(path)
+        return path
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    return _tmp_path(path)
+
+
 def _rename_into_place(tmp: str, path: str) -> None:
+    if tmp == path:
+        return
     if os.path.exists(path):
         remove(path)
     os.rename(tmp, path)
@@ -494,8 +553,7 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
         units="1",
         variables=json.dumps(names),
     )
-    tmp = _tmp_path(path)
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    tmp = _staging(path)
     try:
         ds.to_zarr(tmp, mode="w", compute=False, consolidated=False, zarr_format=2)
         g = _group(tmp, "r+")
@@ -508,7 +566,8 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
         _fault("template")
         _rename_into_place(tmp, path)
     finally:
-        remove(tmp)
+        if tmp != path:
+            remove(tmp)
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
@@ -609,18 +668,20 @@ def publish(path: str, ds) -> None:
     import zarr
 
     ds = ds.copy()
-    ds.attrs["complete"] = True
-    tmp = _tmp_path(path)
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    # Complete only with its checksums, in the last metadata write (what matters where a URL store
+    # is written in place; in a temp dir it is just as true).
+    ds.attrs["complete"] = False
+    tmp = _staging(path)
     try:
-        ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2)
+        ds.to_zarr(tmp, mode="w", consolidated=False, zarr_format=2)
         g = _group(tmp, "r+")
-        g.attrs["checksums"] = _array_sums(g, sorted(n for n, _ in g.arrays()))
+        g.attrs.update({"checksums": _array_sums(g, sorted(n for n, _ in g.arrays())), "complete": True})
         zarr.consolidate_metadata(tmp, zarr_format=2)
         _fault("publish")
         _rename_into_place(tmp, path)
     finally:
-        remove(tmp)
+        if tmp != path:
+            remove(tmp)
 
 
 def summary_path(path: str) -> str:
@@ -631,6 +692,11 @@ def summary_path(path: str) -> str:
 def write_summary(path: str, summary: dict) -> str:
     """Write ``summary`` as JSON next to the store (temp file + rename)."""
     out = summary_path(path)
+    if is_url(out):
+        fs, p = _fs(out)
+        with fs.open(p, "w") as f:
+            json.dump(summary, f, indent=2, sort_keys=True, default=float)
+        return out
     tmp = f"{out}.tmp-{os.getpid()}"
     with open(tmp, "w") as f:
         json.dump(summary, f, indent=2, sort_keys=True, default=float)

@@ -98,3 +98,31 @@ def test_template_written_beside_the_first_tiles(cfg):
     assert res.status == "computed"
     assert run_mod._templates == {}
     assert xr.open_zarr(res.path).attrs["complete"] is True
+
+
+def test_fsspec_url_root_equals_local(tmp_path, monkeypatch):
+    """output.root as an fsspec URL (memory:// here; s3:// or gs:// with their packages): stores are
+    written in place (no lock, no rename), reopen with xarray and results.open_path, are cached on a
+    rerun, and hold exactly what a local run stores."""
+    import uuid
+
+    from pipeline.config import validate
+    from pipeline.results import open_path
+
+    monkeypatch.chdir(tmp_path)
+    url = f"memory://walkbasin-{uuid.uuid4().hex[:8]}"
+    over = ["grid=smoke", "grid.chunk=[8,8]"]
+    remote = compose([*over, f"output.root={url}"], gamma=0.011)
+    local = compose([*over, "output.root=out"], gamma=0.011)
+    from omegaconf import OmegaConf
+
+    validate(OmegaConf.create(remote))  # the URL passes validation (a probe written and removed)
+    for stage in ("steps", "manifolds"):
+        res = _run(remote, stage)
+        assert res.status == "computed" and res.path.startswith(url + "/store/"), res.path
+        assert _run(remote, stage).status == "cached"
+        ref = _run(local, stage)
+        a, b = open_path(res.path), xr.open_zarr(ref.path)
+        for name in b.data_vars:
+            np.testing.assert_array_equal(a[name].values, b[name].values)
+        assert a.attrs["cache_key"] == b.attrs["cache_key"]

@@ -91,7 +91,7 @@ def draw_all(runner, cfg: dict, run_dir: str) -> list[dict]:
             res = runner.ensure(need.stage, need_config(cfg, need))
             results[need] = res
             data[need] = open_path(res.path)
-            stores.append(os.path.abspath(res.path))
+            stores.append(res.path)
         t0 = time.perf_counter()
         try:
             fig = spec.draw(data)
