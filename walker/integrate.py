@@ -132,6 +132,11 @@ def _terms(V, W, S, C, SY, CY, k, j):
     return jx * C[k - j], jx * S[k - j], jy * CY[k - j], jy * syj, C[j] * syj
 
 
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
+def _add5(a, b):
+    return a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4]
+
+
 @njit(cache=True, nogil=True, fastmath=_FM)
 def taylor_coefficients(x, v, y, w, order, ws):
     """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients, up to degree
@@ -167,35 +172,16 @@ def taylor_coefficients(x, v, y, w, order, ws):
         C[k] = 0.0  # its term j = k of q is added below, once C[k] is known
         # Two interleaved partial sums per series: the loop is bound by the latency of the
         # accumulating multiply-adds, not by their number (10 % faster than one sum here).
-        s0 = c0 = sy0 = cy0 = q0 = 0.0
-        s1 = c1 = sy1 = cy1 = q1 = 0.0
+        a0 = (0.0, 0.0, 0.0, 0.0, 0.0)
+        a1 = a0
         j = 1
         for _ in range(k // 2):
-            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j)
-            s0 += ds
-            c0 += dc
-            sy0 += dsy
-            cy0 += dcy
-            q0 += dq
-            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j + 1)
-            s1 += ds
-            c1 += dc
-            sy1 += dsy
-            cy1 += dcy
-            q1 += dq
+            a0 = _add5(a0, _terms(V, W, S, C, SY, CY, k, j))
+            a1 = _add5(a1, _terms(V, W, S, C, SY, CY, k, j + 1))
             j += 2
         if j <= k:
-            ds, dc, dsy, dcy, dq = _terms(V, W, S, C, SY, CY, k, j)
-            s0 += ds
-            c0 += dc
-            sy0 += dsy
-            cy0 += dcy
-            q0 += dq
-        s = s0 + s1
-        c = c0 + c1
-        sy = sy0 + sy1
-        cy = cy0 + cy1
-        q = q0 + q1
+            a0 = _add5(a0, _terms(V, W, S, C, SY, CY, k, j))
+        s, c, sy, cy, q = _add5(a0, a1)
         S[k] = s / k
         C[k] = -c / k
         SY[k] = sy / k
