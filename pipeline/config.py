@@ -300,18 +300,18 @@ def _writable_url(key, url):
 def _writable(key, path):
     if not isinstance(path, str) or not path.strip() or "\0" in path:
         _fail(key, "a non-empty directory path", path)
-    if path.startswith("file://"):
-        path = path[len("file://") :] or "/"
-    elif "://" in path:
+    from .store import is_url, normalize_root
+
+    absolute = normalize_root(path)  # an absolute path (file:// stripped) or a URL
+    if is_url(absolute):
         _writable_url(key, path)
         return
-    absolute = os.path.abspath(path)
     if len(absolute.encode(errors="replace")) > 3000 or any(
         len(part.encode(errors="replace")) > 200 for part in absolute.split(os.sep)
     ):
         # Room for store/<stage>/gamma=...-<hash8>.zarr.tmp-<pid>-<rand>/<var>/.zarray below it.
         _fail(key, "a directory path of at most 3000 bytes, each name at most 200 bytes", path)
-    p = os.path.abspath(path)
+    p = absolute
     while not os.path.exists(p):
         parent = os.path.dirname(p)
         if parent == p:

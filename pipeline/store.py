@@ -167,14 +167,18 @@ def _array_sums(g, names) -> dict:
         if a is None:
             out[name] = "unreadable"
         elif name in tiled:
-            n_tiles = g[DONE].shape
-            sums = np.zeros(n_tiles, dtype="uint64")
-            for ij, sel in _tile_windows(g, name, n_tiles):
-                sums[ij] = _tile_sum(a[sel])
-            out[name] = _tiles_digest(sums)
+            out[name] = _tiles_digest(_tile_sums(g, name, a, g[DONE].shape))
         else:
             out[name] = _digest(a).hex()
     return out
+
+
+def _tile_sums(g, name, full, n_tiles) -> np.ndarray:
+    """``_tile_sum`` of every tile of variable ``name`` (``full``: its values), as uint64 ``n_tiles``."""
+    sums = np.zeros(n_tiles, dtype="uint64")
+    for ij, sel in _tile_windows(g, name, n_tiles):
+        sums[ij] = _tile_sum(full[sel])
+    return sums
 
 
 def _tiles_digest(tile_sums) -> str:
@@ -260,11 +264,16 @@ def _check_tiles(g) -> list[tuple[int, int]]:
     for k, name in enumerate(_tile_vars(g)):
         arr = g[name]
         full = _read(arr)
+        if full is not None:
+            differs = done & (_tile_sums(g, name, full, n_tiles) != np.asarray(sums[..., k], dtype="uint64"))
+            bad.update((int(i), int(j)) for i, j in zip(*differs.nonzero(), strict=True))
+            continue
+        # A chunk does not decode: read tile by tile to find which.
         for ij, sel in _tile_windows(g, name, n_tiles):
             if not done[ij] or ij in bad:
                 continue
             try:
-                tile = full[sel] if full is not None else np.asarray(arr[sel])
+                tile = np.asarray(arr[sel])
             except Exception:
                 bad.add(ij)
                 continue
@@ -350,9 +359,7 @@ def exists(path: str) -> bool:
 def store_path(root: str, stage: str, key: str, gamma: float | None) -> str:
     """``<root>/store/<stage>/gamma=<g>-<hash8>.zarr`` (``<hash8>.zarr`` for stages over all gammas)."""
     name = f"{key[:8]}.zarr" if gamma is None else f"gamma={float(gamma):g}-{key[:8]}.zarr"
-    if is_url(root):
-        return "/".join([root.rstrip("/"), "store", stage, name])
-    return os.path.join(root, "store", stage, name)
+    return os.path.join(root, "store", stage, name)  # "/"-joined: right for URLs too
 
 
 def _versions() -> str:
@@ -385,7 +392,7 @@ def read_attrs(path: str) -> dict | None:
     """Root attrs of the store at ``path`` (None where there is no readable store)."""
     import zarr
 
-    if not exists(path.rstrip("/") + "/.zattrs" if is_url(path) else os.path.join(path, ".zattrs")):
+    if not exists(os.path.join(path, ".zattrs")):
         return None
     try:
         return dict(zarr.open_group(path, mode="r", zarr_format=2).attrs)

@@ -201,19 +201,13 @@ def _step_size(ws, order, tol, h_max):
     Y = ws[_Y]
     a1 = order * max(abs(X[order]), abs(Y[order]))
     a2 = (order + 1) * max(abs(X[order + 1]), abs(Y[order + 1]))
-    # h^order a2 <= tol and h^(order-1) a1 <= tol. The first sets h with one power; h^(order-1)
-    # for the second follows from it by a division, so the common case costs a single pow.
     h = h_max
-    h_pow = -1.0  # h^order, when known without a pow
+    # h^(order-1) a1 <= tol and h^order a2 <= tol; check the first against the second's h before
+    # paying for a second power (both bound the same truncation error, the first is rarely binding).
     if a2 > 0.0:
-        h2 = (tol / a2) ** (1.0 / order)
-        if h2 < h_max:
-            h = h2
-            h_pow = tol / a2
-    if a1 > 0.0:
-        lhs = a1 * h_pow / h if h_pow > 0.0 else a1 * h ** (order - 1)
-        if lhs > tol:
-            h = min(h, (tol / a1) ** (1.0 / (order - 1)))
+        h = min(h, (tol / a2) ** (1.0 / order))
+    if a1 > 0.0 and a1 * h ** (order - 1) > tol:
+        h = min(h, (tol / a1) ** (1.0 / (order - 1)))
     return max(h, _H_MIN)
 
 
