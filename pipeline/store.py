@@ -522,30 +522,37 @@ def _tmp_path(path: str) -> str:
     return f"{path}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
 
 
-def _staging(path: str) -> str:
-    """Where a store is written before it is in place: a temp dir next to it on a file system; the
-    path itself at a URL (no atomic rename there: a torn store lacks ``complete`` and its key or
-    checksums, and is rebuilt)."""
+@contextlib.contextmanager
+def _staged(path: str, fault_point: str):
+    """Write a store's metadata and arrays into the yielded location, then consolidate its
+    metadata and put it in place: a temp dir renamed onto ``path`` on a file system (and removed
+    if anything fails), ``path`` itself at a URL (no atomic rename there: a torn store lacks
+    ``complete`` and its key or checksums, and is rebuilt)."""
+    import zarr
+
     if is_url(path):
         remove(path)
-        return path
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-    return _tmp_path(path)
-
-
-def _rename_into_place(tmp: str, path: str) -> None:
-    if tmp == path:
+        yield path
+        zarr.consolidate_metadata(path, zarr_format=2)
+        _fault(fault_point)
         return
-    if os.path.exists(path):
-        remove(path)
-    os.rename(tmp, path)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    tmp = _tmp_path(path)
+    try:
+        yield tmp
+        zarr.consolidate_metadata(tmp, zarr_format=2)
+        _fault(fault_point)
+        if os.path.exists(path):
+            remove(path)
+        os.rename(tmp, path)
+    finally:
+        remove(tmp)
 
 
 def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
     """Write ``template`` (an xarray Dataset whose data variables are dask arrays chunked by tile)
     without computing it, plus an all-False ``done`` mask of ``n_tiles``; atomically (temp + rename)."""
     import dask.array as da
-    import zarr
 
     ds = template.copy()
     names = sorted(ds.data_vars)
@@ -560,8 +567,7 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
         units="1",
         variables=json.dumps(names),
     )
-    tmp = _staging(path)
-    try:
+    with _staged(path, "template") as tmp:
         ds.to_zarr(tmp, mode="w", compute=False, consolidated=False, zarr_format=2)
         g = _group(tmp, "r+")
         fixed = sorted(n for n, _ in g.arrays() if n not in (*names, DONE, CHECKSUM))
@@ -569,12 +575,6 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
         g.attrs["checksums"] = {
             n: _digest(np.asarray(ds[n].values).astype(g[n].dtype, copy=False)).hex() for n in fixed
         }
-        zarr.consolidate_metadata(tmp, zarr_format=2)
-        _fault("template")
-        _rename_into_place(tmp, path)
-    finally:
-        if tmp != path:
-            remove(tmp)
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
@@ -672,23 +672,15 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
 
 def publish(path: str, ds) -> None:
     """Write a whole (small, in-memory) dataset as a complete store: temp dir, then rename."""
-    import zarr
 
     ds = ds.copy()
     # Complete only with its checksums, in the last metadata write (what matters where a URL store
     # is written in place; in a temp dir it is just as true).
     ds.attrs["complete"] = False
-    tmp = _staging(path)
-    try:
+    with _staged(path, "publish") as tmp:
         ds.to_zarr(tmp, mode="w", consolidated=False, zarr_format=2)
         g = _group(tmp, "r+")
         g.attrs.update({"checksums": _array_sums(g, sorted(n for n, _ in g.arrays())), "complete": True})
-        zarr.consolidate_metadata(tmp, zarr_format=2)
-        _fault("publish")
-        _rename_into_place(tmp, path)
-    finally:
-        if tmp != path:
-            remove(tmp)
 
 
 def summary_path(path: str) -> str:
