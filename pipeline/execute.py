@@ -53,12 +53,16 @@ class Executor:
                 progress(futures)
             return client.gather(futures)
         import dask
+        import dask.threaded
         from dask.diagnostics import ProgressBar
 
+        # The threaded scheduler as a function: named by a string, dask imports dask.distributed
+        # (0.6 s) on every process's first compute only to look for an active client.
+        kw = {"scheduler": dask.threaded.get, "num_workers": self.num_workers}
         if self.progress:
             with ProgressBar(minimum=1.0, dt=0.5):
-                return list(dask.compute(*tasks, scheduler="threads", num_workers=self.num_workers))
-        return list(dask.compute(*tasks, scheduler="threads", num_workers=self.num_workers))
+                return list(dask.compute(*tasks, **kw))
+        return list(dask.compute(*tasks, **kw))
 
     def close(self) -> None:
         if self._client is not None:

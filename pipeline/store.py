@@ -36,6 +36,7 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import errno
+import functools
 import hashlib
 import json
 import os
@@ -362,6 +363,7 @@ def store_path(root: str, stage: str, key: str, gamma: float | None) -> str:
     return os.path.join(root, "store", stage, name)  # "/"-joined: right for URLs too
 
 
+@functools.cache
 def _versions() -> str:
     out = {}
     for p in _PACKAGES:
@@ -578,25 +580,44 @@ def create_template(path: str, template, n_tiles: tuple[int, int]) -> None:
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
-    """Write one tile's data into its region, record the checksums of the values written, then
-    (only then) set its ``done`` element."""
-    import zarr
+    """Write one tile's data into its region with the checksums of the values written, then (only
+    then) set its ``done`` element."""
+    import asyncio
+
+    import zarr.api.asynchronous as za
+    from zarr.core.sync import sync
 
     _maybe_enospc(path)
-    # The consolidated metadata (written with the template, unchanged until completion) saves
-    # opening every array: half the cost of a region write. xarray does not rewrite it here.
-    tile_ds.to_zarr(path, region=region, mode="r+", consolidated=True, zarr_format=2)
-    _fault("tile")
     i, j = tile_index
-    g = zarr.open_group(path, mode="r+", zarr_format=2, use_consolidated=True)
-    # The values as stored: cast to the array's dtype as the write did. Not read back: the writes
-    # raise on failure, and every later check (cache hit, reader, resume) re-reads and compares.
-    sums = [
-        _tile_sum(np.asarray(tile_ds[name].values).astype(g[name].dtype, copy=False))
-        for name in _tile_vars(g)
-    ]
-    g[CHECKSUM][i, j, :] = np.array(sums, dtype=np.uint64)
-    g[DONE][i, j] = True
+
+    # On zarr's event loop, concurrently: one round trip per tile rather than one per variable.
+    # The consolidated metadata (written with the template, unchanged until completion) saves
+    # opening every array; the template fixed dtypes, fill values and chunks, so the values cast to
+    # the stored dtype are exactly what an xarray region write would store.
+    async def write_data():
+        group = await za.open_group(path, mode="r+", zarr_format=2, use_consolidated=True)
+        checksum = await group.getitem(CHECKSUM)
+        names = json.loads(checksum.attrs["variables"])
+        arrays = [await group.getitem(n) for n in names]
+        values = [
+            np.asarray(tile_ds[n].values).astype(a.dtype, copy=False)
+            for n, a in zip(names, arrays, strict=True)
+        ]
+        # Not read back: the writes raise on failure, and every later check (cache hit, reader,
+        # resume) re-reads and compares.
+        sums = np.array([_tile_sum(v) for v in values], dtype=np.uint64)
+        await asyncio.gather(
+            *(
+                a.setitem(tuple(region[d] for d in tile_ds[n].dims), v)
+                for n, a, v in zip(names, arrays, values, strict=True)
+            ),
+            checksum.setitem((i, j, slice(None)), sums),
+        )
+        return await group.getitem(DONE)
+
+    done = sync(write_data())
+    _fault("tile")
+    sync(done.setitem((i, j), True))
 
 
 def reopen(path: str, tiles) -> None:
