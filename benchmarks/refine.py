@@ -1,9 +1,9 @@
 """Boundary refinement (``grid.refine``) against the full computation: disagreement rates and speedup.
 
-    python benchmarks/refine.py                                   # 1024^2, 4 gammas; 2048^2 at 0.011
-    python benchmarks/refine.py --sizes 512 --gammas 0.011 --refine 4 --margins 0 1 --big 0
+    python benchmarks/refine.py                                   # 1024^2, 4 gammas; 2048^2 at 0.011, 0.019
+    python benchmarks/refine.py --sizes 512 --gammas 0.011 --refine 16 --margins 0 --big 0 --no-bound
 
-For each gamma and size, the steps stage runs through the pipeline (dask threads, one per core,
+For each gamma and size, the steps stage runs through the pipeline (dask threads, cores + 1,
 tiles of ``--chunk``, zarr writes, the attractor store for early capture made beforehand and not
 timed) into a temp dir: in full (``grid.refine=1``) and refined (``grid.refine=R``,
 ``grid.refine_margin=M`` for each of ``--margins``), all with the same ``steps.capture`` setting.
@@ -11,6 +11,11 @@ It prints the fraction of grid points whose ``steps``, ``fall`` or ``in_basin`` 
 the two (target <= 0.1 %), the fraction the kernel ran on (``computed``), wall and CPU times (this
 process, all threads: less sensitive to other load on the machine) with the speedups (target
 >= 4x), and whether the end states of the computed points are bit-identical.
+
+``bound`` (with ``--bound``, the default): the speedup no refinement that computes both sides of
+every boundary can beat -- the kernel alone (``walker.count_steps``, all cores, same capture) on
+every grid point, over the kernel on just the points with an 8-neighbour of another label in the
+full grid (no lattice, no pipeline, no halo).
 """
 
 from __future__ import annotations
@@ -63,20 +68,63 @@ def run_steps(cfg):
     return (wall, cpu), xr.open_zarr(res.path).load()
 
 
-def measure(size, gamma, chunk, refine, margins, capture) -> list[str]:
+def measure(size, gamma, chunk, refine, margins, capture, bound) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
-        t_full, full = run_steps(_cfg(size, chunk, gamma, root, 1, 1, capture))
+        cfg = _cfg(size, chunk, gamma, root, 1, 1, capture)
+        t_full, full = run_steps(cfg)
+        b = boundary_bound(cfg, full) if bound else float("nan")
         rows = []
         for margin in margins:
             t_ref, ref = run_steps(_cfg(size, chunk, gamma, root, refine, margin, capture))
-            rows.append(_row(size, gamma, margin, full, t_full, ref, t_ref))
+            rows.append(_row(size, gamma, margin, full, t_full, ref, t_ref, b))
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return rows
 
 
-def _row(size, gamma, margin, full, t_full, ref, t_ref) -> str:
+def boundary_bound(cfg, full) -> float:
+    """Kernel seconds on every point / on the points next to a label boundary (both sides)."""
+    import walker
+    from pipeline import grids
+    from pipeline.stages.steps import _attractor_attrs, capture_spec
+
+    lab = full["steps"].values.astype(np.int64) * 256 + full["fall"].values
+    edge = np.zeros(lab.shape, bool)
+    for a, b in (
+        ((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
+        ((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
+        ((slice(1, None), slice(1, None)), (slice(None, -1), slice(None, -1))),
+        ((slice(1, None), slice(None, -1)), (slice(None, -1), slice(1, None))),
+    ):
+        d = lab[a] != lab[b]
+        edge[a] |= d
+        edge[b] |= d
+    th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
+    cap = capture_spec(cfg, _attractor_attrs(_attractor_path(cfg)))
+    capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None
+    settings = grids.settings(cfg["integrator"])
+    order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
+
+    def seconds(idx):
+        t0 = time.perf_counter()
+        walker.count_steps(
+            th[idx], dth[idx], cfg["gamma"], cfg["steps"]["n_max"], settings=settings, capture=capture
+        )
+        return time.perf_counter() - t0
+
+    return seconds(order) / seconds(order[edge.ravel()[order]])
+
+
+def _attractor_path(cfg):
+    if not cfg["steps"]["capture"]:
+        return None
+    from pipeline.run import stage_key, stage_path
+
+    return stage_path("attractor", cfg, stage_key("attractor", cfg))
+
+
+def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
     differ = (
         (full["steps"].values != ref["steps"].values)
         | (full["fall"].values != ref["fall"].values)
@@ -91,7 +139,7 @@ def _row(size, gamma, margin, full, t_full, ref, t_ref) -> str:
         f"{size:>5}^2 {gamma:>7g} {margin:>6} {np.mean(differ):>9.3%} {d_b:>9.3%} {comp.mean():>9.2%} "
         f"{t_full[0]:>7.1f} {t_ref[0]:>7.1f} {t_full[0] / t_ref[0]:>6.2f}x "
         f"{t_full[1]:>7.1f} {t_ref[1]:>7.1f} {t_full[1] / t_ref[1]:>6.2f}x {'yes' if same_end else 'NO':>5} "
-        f"{full['in_basin'].values.mean():>6.3f}"
+        f"{full['in_basin'].values.mean():>6.3f} {bound:>6.2f}x"
     )
 
 
@@ -100,11 +148,12 @@ def main(argv=None):
     ap.add_argument("--sizes", type=int, nargs="+", default=[1024])
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.0178, 0.019])
     ap.add_argument("--big", type=int, default=2048, help="extra size run at --big-gammas only (0 = none)")
-    ap.add_argument("--big-gammas", type=float, nargs="+", default=[0.011])
+    ap.add_argument("--big-gammas", type=float, nargs="+", default=[0.011, 0.019])
     ap.add_argument("--chunk", type=int, default=256)
-    ap.add_argument("--refine", type=int, default=4)
-    ap.add_argument("--margins", type=int, nargs="+", default=[1], help="grid.refine_margin values")
+    ap.add_argument("--refine", type=int, default=8)
+    ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
+    ap.add_argument("--no-bound", dest="bound", action="store_false", help="skip the bound column")
     args = ap.parse_args(argv)
 
     import walker
@@ -117,13 +166,13 @@ def main(argv=None):
     print(
         f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
         f"{'full s':>7} {'ref s':>7} {'wall x':>7} {'fullcpu':>7} {'refcpu':>7} {'cpu x':>7} "
-        f"{'end=':>5} {'in B':>6}"
+        f"{'end=':>5} {'in B':>6} {'bound':>7}"
     )
     runs = [(s, g) for s in args.sizes for g in args.gammas]
     if args.big:
         runs += [(args.big, g) for g in args.big_gammas]
     for size, g in runs:
-        for row in measure(size, g, args.chunk, args.refine, args.margins, not args.no_capture):
+        for row in measure(size, g, args.chunk, args.refine, args.margins, not args.no_capture, args.bound):
             print(row, flush=True)
 
 

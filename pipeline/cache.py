@@ -1,8 +1,9 @@
 """Artifact keys: sha256 of what a stage reads, the keys of its inputs and the code that computes it.
 
 Why our own code version: numba's cache is per source file and says nothing about what changed in
-the numerics, so the key hashes the text of every module of ``walker/`` plus the stage module. A
-change to a docstring of walker recomputes; that is the price of never reusing stale numbers.
+the numerics, so the key hashes the text of every module of ``walker/`` plus the stage module and the
+pipeline modules it names in ``Stage.code_files`` (:mod:`pipeline.refine` for steps). A change to a
+docstring of walker recomputes; that is the price of never reusing stale numbers.
 The key is a deterministic JSON dump (sorted keys) hashed with sha256, as pangeo-forge does.
 """
 
@@ -20,14 +21,16 @@ SCHEMA_VERSION = 3  # 2: tile_checksum array and checksums attr (damage detectio
 
 
 @cache
-def code_version(stage_file: str) -> str:
+def code_version(stage_file: str, *more_files: str) -> str:
     """sha256 of walker's sources (``walker.source_version()``, the hash its numba-cache guard also
-    uses) and of ``stage_file`` (first 16 hex digits)."""
+    uses), of ``stage_file`` and of ``more_files`` (other pipeline modules that compute the stage's
+    numbers), first 16 hex digits."""
     import walker
 
     h = hashlib.sha256(walker.source_version().encode())
-    h.update(b"\0")
-    h.update(Path(stage_file).read_bytes())
+    for f in (stage_file, *more_files):
+        h.update(b"\0")
+        h.update(Path(f).read_bytes())
     return h.hexdigest()[:16]
 
 

@@ -1,61 +1,68 @@
-"""Boundary refinement of one grid tile: a coarse sub-lattice, then only the cells where it disagrees.
+"""Boundary refinement of one grid tile: a coarse lattice, halved level by level where it disagrees,
+then grown along every label boundary until both sides of it are computed.
 
 Pure (no IO): the caller passes the kernel ``compute(rows, cols) -> (steps, theta1_end, dtheta1_end,
-fall)`` over integer grid indices (any shape; indices outside the grid are points of the same
-lattice beyond the window) and ``start(rows, cols) -> (theta1, dtheta1)``, the grid points.
+fall)`` over integer grid indices (1-D arrays; indices outside the grid are points of the same
+lattice beyond the window) and ``start(rows, cols) -> (theta1, dtheta1)``, the grid points. A
+point's *label* is its ``(steps, fall)`` pair.
 
 **Algorithm** (:func:`refine_tile`), for a tile covering fine rows ``[j0, j1)`` and columns
-``[i0, i1)`` and ``refine = R``, ``margin = M``:
+``[i0, i1)``, ``refine = R`` and ``margin = M``. The tile works on its *region*: the tile plus a
+halo of ``M + 1`` coarse cells (so that tiles stay independent and resumable: nothing is read from a
+neighbour); it may compute points of the tile and of its *ring* (the points one step outside it), no
+others.
 
-1. *Coarse samples*: the kernel runs on every fine point whose row and column are multiples of ``R``
-   (a global lattice, so neighbouring tiles see the same samples), covering the tile plus a halo of
-   ``M + 1`` coarse samples on every side. Tiles stay independent (halo samples are recomputed by
-   each tile that needs them, never read from a neighbour).
-2. *Coarse cell* ``(c, d)`` = the fine points ``R c <= j < R (c + 1)``, ``R d <= i < R (d + 1)``;
-   its corners are the samples ``(c, d) .. (c + 1, d + 1)``. The cell is **uniform** when all
-   ``(2 M + 2)^2`` samples of the block ``c - M .. c + 1 + M`` x ``d - M .. d + 1 + M`` carry the
-   same ``steps`` *and* ``fall`` code.
-3. Every fine point of a uniform cell gets that label without running the kernel (``computed =
-   False``); every other point is computed. Samples inside the tile are stored as computed.
+1. *Coarse lattice*: the kernel runs on every fine point of the region whose row and column are
+   multiples of ``R`` (a global lattice: neighbouring tiles see the same samples).
+2. *Levels* ``s = R, R/2, R/4, ..., 1`` (halving while ``s`` is even, then straight to 1): a cell of
+   the ``s``-lattice (``s x s`` points, four samples at its corners) is **uniform** when all samples of
+   its block carry one label; the block is the cell's corners plus ``M`` samples beyond them on every
+   side at the top level ``s = R``, the corners alone below. The points of the next lattice inside a
+   uniform cell get its label (filled, ``computed = False``); those of a cell that is not uniform are
+   computed (in the tile and its ring; beyond, they take the nearest corner's label and only serve as
+   the halo's guesses).
+3. *Growth*: while two 8-adjacent points of the tile and its ring carry different labels and one of
+   them was filled, the filled one is computed; each pass checks only the neighbours of the points
+   computed in the previous one, so a feature is followed along its whole length from wherever it was
+   found.
+
+**Invariant** (tested): in the result, any two 8-adjacent points of the tile and its ring with
+different labels were both computed. Hence every label region (8-connected, within the tile and its
+ring) that contains one computed or correctly filled point is exact throughout: an error can survive
+only in a region that is filled *entirely* with the label of everything around it. That is the
+**unsafe case**: islands, and slits or stripes whose only contact with the rest of their label lies
+outside the ring, that contain no sample of any level and no point of a cell whose samples disagree
+-- in practice features narrower than the lattice spacing ``R`` in every direction (for example
+isolated single points of a fractal boundary), or thin features that enter the tile between two
+samples without meeting one inside it. ``M >= 1`` also computes the cells next to any disagreement of
+the coarse lattice, which catches islands near other features; ``R = 1`` computes every point.
 
 **End states** of filled points: ``steps == 0`` -> the start point itself (exact: the kernel returns
-the start point for an orbit that takes no step); ``steps == n_max`` -> the end state of the cell's
-lower-left corner sample, *if* the end states of all samples of the block agree to ``end_tol``
-(1e-12: they all reached the same point of the stable orbit, e.g. by early capture), else NaN (a
-chaotic attractor, or a periodic one reached at different phases: the label is as safe as any
-other filled label, the end state is not provable without the orbit, and filling lets refinement
-skip the interior of B, n_max strides a point, where there is no early capture); ``0 < steps <
-n_max`` -> NaN (the start of the failing step is not known without the orbit). ``computed`` says
-which end states are real.
-
-**Safety rule and when it fails.** A fine point is filled only if no sample within ``M`` coarse
-cells (``M R`` fine points) of its cell differs from its corners. A region of another label is
-therefore detected wherever it contains a sample near the cell; it can be missed only where it
-contains *no* sample of the block: islands narrower than ``R`` points in both directions, and slits
-or stripes narrower than ``R`` points that run between two sample rows (or columns) for more than
-``2 (M + 1) R`` points, i.e. features nearly aligned with the lattice and thinner than its spacing
-on both sides of the cell. A straight stripe wider than ``R sqrt(2)`` points always contains samples
-and is never missed. Larger ``M`` catches features that come near a sample only further along their
-length; large enough ``M`` (a block covering the whole tile and halo) computes every point of any
-tile that is not entirely of one label.
+the start point for an orbit that takes no step); ``steps == n_max`` -> the cell's lower-left
+corner's end state if the end states of all samples of its block agree to ``end_tol`` (1e-12: they
+all reached the same point of a stable orbit, e.g. by early capture), else NaN (a chaotic attractor,
+or a periodic one reached at different phases: the label is as safe as any other filled label, the
+end state is not known without the orbit); ``0 < steps < n_max`` -> NaN. ``computed`` says which end
+states are real.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["TileResult", "coarse_span", "uniform_blocks", "refine_tile"]
+__all__ = ["TileResult", "coarse_span", "levels", "unresolved_pairs", "refine_tile"]
 
 END_TOL = 1e-12
+_NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1), (1, -1), (-1, 1))
 
 
 class TileResult(NamedTuple):
     """One tile: ``steps``, ``fall``, ``theta1_end``, ``dtheta1_end`` and ``computed`` (bool: the kernel
-    ran for that point), arrays of the tile's shape; ``n_kernel``: points the kernel ran on, halo
-    samples included."""
+    ran for that point), arrays of the tile's shape; ``n_kernel``: points the kernel ran on, those of
+    the halo and ring included."""
 
     steps: np.ndarray
     fall: np.ndarray
@@ -65,24 +72,152 @@ class TileResult(NamedTuple):
     n_kernel: int
 
 
-def coarse_span(start: int, stop: int, refine: int, margin: int) -> tuple[int, int]:
-    """Coarse indices ``(c0, c1)`` (inclusive) of the samples that the fine points ``[start, stop)``
-    need: their cells' corners plus ``margin`` samples on each side."""
-    return start // refine - margin, (stop - 1) // refine + 1 + margin
+def coarse_span(start: int, stop: int, refine: int, halo: int) -> tuple[int, int]:
+    """Coarse indices ``(c0, c1)`` (inclusive) of the samples covering the fine points ``[start,
+    stop)``: their cells' corners plus ``halo`` samples on each side."""
+    return start // refine - halo, (stop - 1) // refine + 1 + halo
 
 
-def _window_range(a: np.ndarray, w: int) -> np.ndarray:
-    from numpy.lib.stride_tricks import sliding_window_view
+def levels(refine: int) -> Iterator[tuple[int, int]]:
+    """The lattice spacings ``(s, t)`` of each level, coarse to fine: ``s`` halves while it is even,
+    then goes to 1 (``refine = 12``: (12, 6), (6, 3), (3, 1))."""
+    s = int(refine)
+    while s > 1:
+        t = s // 2 if s % 2 == 0 else 1
+        yield s, t
+        s = t
 
-    win = sliding_window_view(a, (w, w))
-    return win.max(axis=(-2, -1)) - win.min(axis=(-2, -1))
+
+def _block_range(v: np.ndarray, m: int) -> np.ndarray:
+    """max - min of ``v`` over each cell's block (its four corners and ``m`` samples beyond them,
+    clipped at the array's edges); element ``[a, b]`` is the cell whose lower-left corner is ``v[a, b]``."""
+    from scipy.ndimage import maximum_filter, minimum_filter
+
+    k = 2 * m + 2
+    hi = maximum_filter(v, size=k, origin=-1, mode="nearest")
+    lo = minimum_filter(v, size=k, origin=-1, mode="nearest")
+    return (hi - lo)[:-1, :-1]
 
 
-def uniform_blocks(labels: np.ndarray, margin: int) -> np.ndarray:
-    """For coarse ``labels`` (2-D integers), True for each cell whose ``(2 margin + 2)^2`` block of
-    samples (the cell's corners and ``margin`` samples beyond them) is of one label; element ``[a, b]``
-    is the cell whose block starts at sample ``[a, b]``."""
-    return _window_range(np.asarray(labels, dtype=np.int64), 2 * margin + 2) == 0
+def _pairs(lab: np.ndarray) -> Iterator[tuple[tuple[slice, slice], tuple[slice, slice], np.ndarray]]:
+    """For each of the four directions of 8-adjacency: (slices of the first points, slices of their
+    neighbours, where the two labels differ)."""
+    n = slice(None)
+    for a, b in (
+        ((slice(1, None), n), (slice(None, -1), n)),
+        ((n, slice(1, None)), (n, slice(None, -1))),
+        ((slice(1, None), slice(1, None)), (slice(None, -1), slice(None, -1))),
+        ((slice(1, None), slice(None, -1)), (slice(None, -1), slice(1, None))),
+    ):
+        yield a, b, lab[a] != lab[b]
+
+
+def unresolved_pairs(labels: np.ndarray, computed: np.ndarray) -> np.ndarray:
+    """Boolean mask of the points that break the invariant: 8-adjacent to a point of another label
+    while one of the two was not computed (an empty mask for every result of :func:`refine_tile`,
+    tile plus ring)."""
+    out = np.zeros(labels.shape, bool)
+    for a, b, diff in _pairs(labels):
+        bad = diff & ~(computed[a] & computed[b])
+        out[a] |= bad
+        out[b] |= bad
+    return out
+
+
+class _Region:
+    """The tile's region on the fine lattice: local index ``(r, c)`` is grid index ``(g0 + r, h0 + c)``;
+    ``allowed``: the tile and its ring, the only points the kernel may run on."""
+
+    def __init__(self, compute, start, origin, shape, tile):
+        self.compute, self.start, (self.g0, self.h0) = compute, start, origin
+        self.steps = np.zeros(shape, np.int16)
+        self.fall = np.zeros(shape, np.int8)
+        self.th = np.full(shape, np.nan)
+        self.dth = np.full(shape, np.nan)
+        self.lab = np.zeros(shape, np.int64)
+        self.computed = np.zeros(shape, bool)
+        (r0, r1), (c0, c1) = tile
+        self.allowed = np.zeros(shape, bool)
+        self.allowed[max(r0 - 1, 0) : r1 + 1, max(c0 - 1, 0) : c1 + 1] = True
+
+    def run(self, r: np.ndarray, c: np.ndarray) -> None:
+        s, a, b, f = (np.asarray(x) for x in self.compute(r + self.g0, c + self.h0))
+        self.steps[r, c], self.th[r, c], self.dth[r, c], self.fall[r, c] = s, a, b, f
+        self.lab[r, c] = s.astype(np.int64) * 256 + (f.astype(np.int64) & 255)
+        self.computed[r, c] = True
+
+    def copy_label(self, r, c, fr, fc) -> None:
+        for a in (self.steps, self.fall, self.lab):
+            a[r, c] = a[fr, fc]
+
+
+def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> None:
+    """From the ``s``-lattice to the ``t``-lattice: fill the new points of uniform cells, compute
+    (or, outside the tile and ring, guess) those of the others. (End states of filled points with
+    ``steps == 0`` are set once at the end.)"""
+    sub = (slice(None, None, s), slice(None, None, s))
+    uniform = _block_range(reg.lab[sub], m) == 0
+    with np.errstate(invalid="ignore"):
+        agree = (_block_range(np.nan_to_num(reg.th[sub], nan=np.inf), m) <= end_tol) & (
+            _block_range(np.nan_to_num(reg.dth[sub], nan=np.inf), m) <= end_tol
+        )
+    k = s // t
+    A, B = uniform.shape
+
+    def per_point(cells):  # cell values -> every t-point of the cell (the far edges: the last cell's)
+        return np.pad(np.repeat(np.repeat(cells, k, 0), k, 1), ((0, 1), (0, 1)), mode="edge")
+
+    # a t-point needs computing when any cell whose closure holds it is not uniform
+    inner = np.repeat(np.repeat(~uniform, k, 0), k, 1)
+    need = np.zeros((A * k + 1, B * k + 1), bool)
+    for dr in (0, 1):
+        for dc in (0, 1):
+            need[dr : dr + A * k, dc : dc + B * k] |= inner
+    new = (np.arange(A * k + 1) % k != 0)[:, None] | (np.arange(B * k + 1) % k != 0)[None, :]
+    allowed = reg.allowed[::t, ::t]
+
+    fine = (slice(None, None, t), slice(None, None, t))
+    fill = new & ~need
+    for a in (reg.steps, reg.fall, reg.lab):
+        np.copyto(a[fine], per_point(a[sub][:A, :B]), where=fill)  # the cell's lower-left corner
+    walk = fill & (reg.steps[fine] == n_max) & per_point(agree)
+    for e in (reg.th, reg.dth):
+        np.copyto(e[fine], per_point(e[sub][:A, :B]), where=walk)
+
+    r, c = np.nonzero(new & need & ~allowed)
+    if r.size:
+        a, b = np.minimum(r // k, A - 1), np.minimum(c // k, B - 1)
+        near_r = np.where(2 * (r - a * k) > k, a + 1, a) * s
+        near_c = np.where(2 * (c - b * k) > k, b + 1, b) * s
+        reg.copy_label(r * t, c * t, near_r, near_c)
+
+    r, c = np.nonzero(new & need & allowed)
+    if r.size:
+        reg.run(r * t, c * t)
+
+
+def _grow(reg: _Region) -> None:
+    """Compute filled points of the tile and ring 8-adjacent to a point of another label until none
+    is left (the invariant)."""
+    lab, computed, allowed = reg.lab, reg.computed, reg.allowed
+    need = np.zeros(lab.shape, bool)
+    for a, b, diff in _pairs(lab):
+        need[a] |= diff & ~computed[a]
+        need[b] |= diff & ~computed[b]
+    nr, nc = lab.shape
+    flat_lab, flat_comp, flat_ok = lab.ravel(), computed.ravel(), allowed.ravel()
+    r, c = np.nonzero(need & allowed)
+    while r.size:
+        reg.run(r, c)
+        p_all = r * nc + c
+        found = []
+        for dr, dc in _NEIGHBOURS:
+            rr, cc = r + dr, c + dc
+            ok = (rr >= 0) & (rr < nr) & (cc >= 0) & (cc < nc)
+            q, p = rr[ok] * nc + cc[ok], p_all[ok]
+            found.append(q[~flat_comp[q] & flat_ok[q] & (flat_lab[q] != flat_lab[p])])
+        q = np.unique(np.concatenate(found))
+        r, c = q // nc, q % nc
 
 
 def refine_tile(
@@ -97,42 +232,34 @@ def refine_tile(
     end_tol: float = END_TOL,
 ) -> TileResult:
     """Labels of the fine points ``rows = (j0, j1)`` x ``cols = (i0, i1)`` by boundary refinement
-    (module docstring: algorithm, end states, safety rule). ``compute`` and ``start`` as in the module
-    docstring; ``refine >= 1``, ``margin >= 0``; ``n_max``: the step cap (``steps == n_max`` is B)."""
+    (module docstring: algorithm, invariant, unsafe case, end states). ``compute`` and ``start`` as in
+    the module docstring; ``refine >= 1``, ``margin >= 0``; ``n_max``: the step cap (``steps ==
+    n_max`` is B)."""
     R, M = int(refine), int(margin)
     if R < 1 or M < 0:
         raise ValueError("refine must be >= 1 and margin >= 0")
     (j0, j1), (i0, i1) = rows, cols
-    cj0, cj1 = coarse_span(j0, j1, R, M)
-    ci0, ci1 = coarse_span(i0, i1, R, M)
-    CJ, CI = np.meshgrid(np.arange(cj0, cj1 + 1) * R, np.arange(ci0, ci1 + 1) * R, indexing="ij")
-    cs, cth, cdth, cf = (np.asarray(a) for a in compute(CJ, CI))
-    lab = cs.astype(np.int64) * 256 + (cf.astype(np.int64) & 255)
-    w = 2 * M + 2
-    uni = uniform_blocks(lab, M)
-    with np.errstate(invalid="ignore"):
-        agree = (_window_range(np.nan_to_num(cth, nan=np.inf), w) <= end_tol) & (
-            _window_range(np.nan_to_num(cdth, nan=np.inf), w) <= end_tol
-        )
-    J, I = np.meshgrid(np.arange(j0, j1), np.arange(i0, i1), indexing="ij")
-    kj, ki = J // R - j0 // R, I // R - i0 // R  # block index of the point's cell
-    lj, li = J // R - cj0, I // R - ci0  # the cell's lower-left corner sample
-    steps = cs[lj, li].astype(cs.dtype)
-    fall = cf[lj, li].astype(cf.dtype)
-    th_end = np.full(J.shape, np.nan)
-    dth_end = np.full(J.shape, np.nan)
-    on_sample = (J % R == 0) & (I % R == 0)
-    filled = uni[kj, ki] & ~on_sample
-    th_end[on_sample], dth_end[on_sample] = cth[lj, li][on_sample], cdth[lj, li][on_sample]
-    zero = filled & (steps == 0)
-    if zero.any():
-        t0, d0 = start(J[zero], I[zero])
-        th_end[zero], dth_end[zero] = t0, d0
-    walk_ok = filled & (steps == n_max) & agree[kj, ki]
-    th_end[walk_ok], dth_end[walk_ok] = cth[lj, li][walk_ok], cdth[lj, li][walk_ok]
-    todo = ~on_sample & ~filled
-    if todo.any():
-        s, a, b, f = compute(J[todo], I[todo])
-        steps[todo], th_end[todo], dth_end[todo], fall[todo] = s, a, b, f
-    computed = on_sample | todo
-    return TileResult(steps, fall, th_end, dth_end, computed, int(cs.size + np.count_nonzero(todo)))
+    cj0, cj1 = coarse_span(j0, j1, R, M + 1)
+    ci0, ci1 = coarse_span(i0, i1, R, M + 1)
+    g0, h0 = cj0 * R, ci0 * R
+    shape = ((cj1 - cj0) * R + 1, (ci1 - ci0) * R + 1)
+    tile = ((j0 - g0, j1 - g0), (i0 - h0, i1 - h0))
+    reg = _Region(compute, start, (g0, h0), shape, tile)
+    r, c = np.meshgrid(np.arange(0, shape[0], R), np.arange(0, shape[1], R), indexing="ij")
+    reg.run(r.ravel(), c.ravel())
+    for s, t in levels(R):
+        _level(reg, s, t, M if s == R else 0, n_max, end_tol)
+    _grow(reg)
+    out = (slice(*tile[0]), slice(*tile[1]))
+    r, c = np.nonzero(~reg.computed[out] & (reg.steps[out] == 0))
+    r, c = r + tile[0][0], c + tile[1][0]
+    if r.size:  # filled points that take no step: their end state is their start point
+        reg.th[r, c], reg.dth[r, c] = reg.start(r + g0, c + h0)
+    return TileResult(
+        reg.steps[out].copy(),
+        reg.fall[out].copy(),
+        reg.th[out].copy(),
+        reg.dth[out].copy(),
+        reg.computed[out].copy(),
+        int(np.count_nonzero(reg.computed)),
+    )

@@ -78,7 +78,7 @@ def stage_key(stage_name: str, cfg: dict) -> str:
     """The artifact key of ``stage_name`` under ``cfg``, computed without touching storage."""
     st = STAGES[stage_name]
     inputs = {label: stage_key(name, c) for label, (name, c) in st.inputs(cfg).items()}
-    return cache.artifact_key(st.name, stage_config(st.name, cfg), inputs, cache.code_version(st.module_file))
+    return cache.artifact_key(st.name, stage_config(st.name, cfg), inputs, cache.code_version(*st.sources))
 
 
 def stage_path(stage_name: str, cfg: dict, key: str | None = None) -> str:
@@ -185,7 +185,7 @@ class Runner:
         path = stage_path(stage_name, cfg, key)
         t0 = time.perf_counter()
         tiles = 0
-        state = store.status(path, key, cache.code_version(st.module_file))
+        state = store.status(path, key, cache.code_version(*st.sources))
         if state == "complete":
             status = "cached"
             store.clear_stale_lock(path)
@@ -209,7 +209,7 @@ class Runner:
         return res
 
     def _compute(self, st, cfg, inputs, key, path) -> tuple[str, int]:
-        code = cache.code_version(st.module_file)
+        code = cache.code_version(*st.sources)
         # Again, under the lock: another process may have finished (or repaired) it meanwhile.
         state = store.status(path, key, code)
         store.remove_temps(path)  # under the lock, any temp dir is a dead writer's leftover

@@ -87,3 +87,13 @@ def test_other_frames_window_changes_no_key(cfg):
     section = _with(cfg, "grid.frame", "section")
     assert stage_key("steps", _with(section, "grid.u", [-0.1, 0.1])) == stage_key("steps", section)
     assert stage_key("steps", section) != stage_key("steps", cfg)
+
+
+def test_steps_code_version_covers_the_refinement_module(tmp_path):
+    from pipeline.stages import STAGES
+
+    assert any(p.endswith("refine.py") for p in STAGES["steps"].sources)
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("x = 1\n")
+    b.write_text("y = 1\n")
+    assert cache.code_version(str(a), str(b)) != cache.code_version(str(a))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline import grids
-from pipeline.refine import coarse_span, refine_tile, uniform_blocks
+from pipeline.refine import coarse_span, levels, refine_tile, unresolved_pairs
 
 N_MAX = 50
 
@@ -35,10 +35,11 @@ def run_tiles(compute, start, shape, chunk, refine, margin):
         k: np.zeros(shape, dtype=d) for k, d in (("steps", np.int16), ("fall", np.int8), ("computed", bool))
     }
     out["th"], out["dth"] = np.zeros(shape), np.zeros(shape)
-    for j0 in range(0, shape[0], chunk):
-        for i0 in range(0, shape[1], chunk):
-            r = refine_tile(compute, start, (j0, j0 + chunk), (i0, i0 + chunk), refine, margin, N_MAX)
-            sl = (slice(j0, j0 + chunk), slice(i0, i0 + chunk))
+    cj, ci = (chunk, chunk) if np.isscalar(chunk) else chunk
+    for j0 in range(0, shape[0], cj):
+        for i0 in range(0, shape[1], ci):
+            r = refine_tile(compute, start, (j0, j0 + cj), (i0, i0 + ci), refine, margin, N_MAX)
+            sl = (slice(j0, j0 + cj), slice(i0, i0 + ci))
             out["steps"][sl], out["fall"][sl], out["computed"][sl] = r.steps, r.fall, r.computed
             out["th"][sl], out["dth"][sl] = r.theta1_end, r.dtheta1_end
     return out
@@ -65,13 +66,81 @@ def thick_shapes(R):
     return fn
 
 
-def test_coarse_span_and_blocks():
+def test_coarse_span_and_levels():
     assert coarse_span(0, 16, 4, 1) == (-1, 5)
     assert coarse_span(16, 32, 4, 0) == (4, 8)
-    lab = np.zeros((6, 6), dtype=int)
-    lab[5, 5] = 1
-    u = uniform_blocks(lab, 1)  # 4x4 blocks
-    assert u.shape == (3, 3) and not u[2, 2] and u[0, 0] and u[1, 1]
+    assert list(levels(8)) == [(8, 4), (4, 2), (2, 1)]
+    assert list(levels(12)) == [(12, 6), (6, 3), (3, 1)]
+    assert list(levels(5)) == [(5, 1)] and list(levels(1)) == []
+
+
+def test_unresolved_pairs_sees_diagonal_neighbours():
+    lab = np.zeros((4, 4), int)
+    lab[1, 1] = 1
+    comp = np.zeros((4, 4), bool)
+    comp[1, 1] = True
+    bad = unresolved_pairs(lab, comp)
+    assert bad[0:3, 0:3].all() and bad.sum() == 9  # the point and its 8 neighbours (diagonals too)
+    comp[0:3, 0:3] = True
+    assert not unresolved_pairs(lab, comp).any()
+
+
+def random_field(seed, shape, n_labels=4, scale=6.0, dots=40):
+    """Labels from thresholded smooth noise (blobs, stripes, thin necks at every angle) plus isolated
+    points: a field with every kind of feature, safe and unsafe."""
+    from scipy.ndimage import gaussian_filter
+
+    rng = np.random.default_rng(seed)
+    f = gaussian_filter(rng.standard_normal(shape), scale)
+    f = (f - f.mean()) / f.std()
+    lab = np.digitize(f, np.linspace(-1.2, 1.2, n_labels - 1)).astype(np.int16)
+    lab[rng.integers(0, shape[0], dots), rng.integers(0, shape[1], dots)] = n_labels + 1
+    lab[lab == n_labels - 1] = N_MAX  # one label plays B
+    return lab
+
+
+def field_compute(lab):
+    """``compute`` over integer indices for a fixed label array; the lattice beyond it is label 0."""
+
+    def fn(j, i):
+        j, i = np.asarray(j), np.asarray(i)
+        inside = (j >= 0) & (j < lab.shape[0]) & (i >= 0) & (i < lab.shape[1])
+        return np.where(inside, lab[np.clip(j, 0, lab.shape[0] - 1), np.clip(i, 0, lab.shape[1] - 1)], 0)
+
+    return synthetic(fn)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize(("refine", "margin"), [(2, 0), (4, 0), (4, 1), (8, 0), (6, 1)])
+def test_invariant_and_its_consequence_on_random_fields(seed, refine, margin):
+    """In every tile: no two 8-adjacent points of different labels unless both were computed; hence
+    a wrong point lies only in a label region (8-connected, within the tile) without any computed
+    point -- and the kernel ran on the lattice and on far fewer points than the tile."""
+    from scipy.ndimage import label as components
+
+    shape, chunk = (96, 96), 48
+    truth = random_field(seed, shape)
+    compute, start = field_compute(truth)
+    s = full(compute, shape)[0]
+    for j0 in range(0, shape[0], chunk):
+        for i0 in range(0, shape[1], chunk):
+            r = refine_tile(compute, start, (j0, j0 + chunk), (i0, i0 + chunk), refine, margin, N_MAX)
+            tl = s[j0 : j0 + chunk, i0 : i0 + chunk]
+            assert not unresolved_pairs(r.steps, r.computed).any()
+            assert np.all(r.steps[r.computed] == tl[r.computed])
+            on_lattice = np.ix_(
+                np.arange(j0, j0 + chunk) % refine == 0, np.arange(i0, i0 + chunk) % refine == 0
+            )
+            assert r.computed[on_lattice].all()
+            wrong = r.steps != tl
+            for v in np.unique(tl[wrong]):
+                comp, n = components(tl == v, structure=np.ones((3, 3)))
+                for k in np.unique(comp[wrong & (tl == v)]):
+                    assert not r.computed[comp == k].any()  # an untouched region, all of it wrong
+                    assert np.all(wrong[comp == k])
+    # the isolated points are the unsafe case: some are missed, never anything else
+    out = run_tiles(compute, start, shape, chunk, refine, margin)
+    assert out["computed"].mean() < 0.75
 
 
 @pytest.mark.parametrize("refine", [2, 4])
@@ -140,7 +209,7 @@ def test_thin_slit_between_sample_rows_is_missed_on_a_sample_row_it_is_exact():
     np.testing.assert_array_equal(out["steps"], s)
 
 
-def test_slanted_thin_slit_is_caught_when_the_margin_spans_its_sample_gaps():
+def test_slanted_thin_slit_is_followed_from_wherever_it_meets_a_sample():
     R = 4
 
     def slanted(j, i):  # one point wide, rising one row every 16 columns: meets a sample row every 64
@@ -149,10 +218,41 @@ def test_slanted_thin_slit_is_caught_when_the_margin_spans_its_sample_gaps():
     compute, start = synthetic(slanted)
     shape = (64, 256)
     s = full(compute, shape)[0]
-    small = run_tiles(compute, start, shape, 64, R, 1)
-    assert np.any(small["steps"] != s)  # gaps of 64 points > the 2 (M + 1) R = 16 of margin 1
-    big = run_tiles(compute, start, shape, 64, R, 8)  # 2 (M + 1) R = 72 > 64: caught everywhere
-    np.testing.assert_array_equal(big["steps"], s)
+    out = run_tiles(compute, start, shape, 64, R, 0)
+    np.testing.assert_array_equal(out["steps"], s)  # growth runs along it between sample rows
+    assert out["computed"].mean() < 0.2
+
+
+def test_thin_slit_joined_to_a_sampled_region_is_followed_to_its_tip_within_the_tile():
+    R = 4
+
+    def slit(j, i):  # a block of label 7 with samples in it, and a slit leaving it on row 42
+        block = (j >= 36) & (j < 49) & (i >= 100)
+        return np.where(block | ((j == 42) & (i >= 30)), 7, 0)
+
+    compute, start = synthetic(slit)
+    shape = (64, 128)
+    s = full(compute, shape)[0]
+    one = run_tiles(compute, start, shape, (64, 128), R, 0)
+    np.testing.assert_array_equal(one["steps"], s)
+    # with two tiles the slit enters the left one between samples, joined to its block only in the
+    # right one: the documented unsafe case (the right tile is still exact)
+    two = run_tiles(compute, start, shape, 64, R, 0)
+    np.testing.assert_array_equal(two["steps"][:, 64:], s[:, 64:])
+    assert np.all(two["steps"][42, 30:64] == 0) and np.all(s[42, 30:64] == 7)
+
+
+def test_one_point_wide_diagonal_line_is_followed():
+    def diagonal(j, i):  # 8-connected only: meets a sample every 8 points, or (i == j + 1) never
+        return np.where((i == j) | ((j > 40) & (j == 88 - i)), 5, np.where(i == j + 1, 6, 0))
+
+    compute, start = synthetic(diagonal)
+    shape = (96, 96)
+    s = full(compute, shape)[0]
+    out = run_tiles(compute, start, shape, 48, 8, 0)
+    # the anti-diagonal enters tile (0, 0) only through its ring; the line of 6 never meets a sample
+    # but runs beside the line of 5, so growth finds it too
+    np.testing.assert_array_equal(out["steps"], s)
 
 
 def test_smoke_grid_large_margin_computes_everything_and_equals_full():

@@ -357,7 +357,7 @@ def test_store_of_older_code_version_is_not_read(tmp_path, monkeypatch, caplog):
     monkeypatch.chdir(tmp_path)
     cfg = compose(["grid=smoke", "steps.n_max=20", "steps.basin_check=5", "steps.capture=false"], gamma=0.011)
     real = cache.code_version
-    monkeypatch.setattr(cache, "code_version", lambda f: "0ld" + real(f)[3:])
+    monkeypatch.setattr(cache, "code_version", lambda *files: "0ld" + real(*files)[3:])
     ex = Executor("", 2, progress=False)
     try:
         old = Runner(ex).ensure("steps", cfg)

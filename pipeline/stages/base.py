@@ -60,6 +60,13 @@ class Stage:
     # (cfg, inputs, window) -> relative cost of a tile (any unit); the runner starts costly tiles
     # first, so that the last tiles to finish are short ones (largest-first balances the cores)
     tile_cost: Callable | None = None
+    # other modules whose code computes the stage's numbers: their text enters the code version
+    code_files: tuple[str, ...] = ()
+
+    @property
+    def sources(self) -> tuple[str, ...]:
+        """The files of the stage's code version (``cache.code_version(*sources)``)."""
+        return (self.module_file, *self.code_files)
 
     def inputs(self, cfg: dict) -> dict:
         """Input stores: label -> (stage name, config). By default each of ``needs`` under ``cfg``;

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 
-from .. import grids
+from .. import grids, refine
 from .base import Stage, Tiling
 
 CAPTURE_RULE = (
@@ -69,11 +69,14 @@ def _capture_inputs(cfg: dict) -> dict:
 
 
 REFINE_RULE = (
-    "boundary refinement (pipeline.refine): the kernel ran on every refine-th row and column and on "
-    "every point whose coarse cell's block of (2 refine_margin + 2)^2 samples disagrees in steps or "
-    "fall; other points (computed=False) carry the block's label; their end state is the start point "
-    "(steps == 0), the corner sample's (steps == n_max, all samples within 1e-12) or NaN (any other "
-    "case: not provable without the orbit)"
+    "boundary refinement (pipeline.refine): the kernel ran on every refine-th row and column; then, "
+    "halving the lattice spacing level by level, on the new points of every cell whose samples "
+    "disagree in steps or fall (at the coarsest level: any of the (2 refine_margin + 2)^2 samples of "
+    "the cell's block); then on every filled point 8-adjacent to a point of another label, until the "
+    "tile has none (any two neighbours of different labels were both computed). Other points "
+    "(computed=False) carry their cell's label; their end state is the start point (steps == 0), the "
+    "corner sample's (steps == n_max, all samples of the block within 1e-12) or NaN (any other case: "
+    "not provable without the orbit)"
 )
 BASIN_RULE = "in_basin = steps == n_max (walked n_max steps, hence also basin_check: the two counts agree)"
 
@@ -154,17 +157,18 @@ def _kernel(cfg: dict, inputs: dict):
 
 
 COST_SAMPLE = 16  # tile_cost runs every COST_SAMPLE-th row and column: 1/256 of a tile's points
+COST_SAMPLE_REFINED = 32  # 1/1024: a refined tile costs about a fifth of a full one
 
 
 def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
-    """Seconds the kernel takes on every 16th row and column of the tile (about 0.4 % of its work):
-    the runner's estimate of the tile's cost, to start the costly ones (those with much of B and
-    long transients) first."""
+    """Seconds the kernel takes on every 16th row and column of the tile (32nd when refined; about
+    0.4 % of the tile's work either way): the runner's estimate of the tile's cost, to start the
+    costly ones (those with much of B and long transients) first."""
     import time
 
     import numpy as np
 
-    k = COST_SAMPLE
+    k = COST_SAMPLE if cfg["grid"]["refine"] == 1 else COST_SAMPLE_REFINED
     ys, xs = window["y"], window["x"]
     rows = np.arange(ys.start + min(k // 2, ys.stop - ys.start - 1), ys.stop, k)
     cols = np.arange(xs.start + min(k // 2, xs.stop - xs.start - 1), xs.stop, k)
@@ -179,14 +183,12 @@ def tile(cfg: dict, inputs: dict, window: dict):
     import numpy as np
     import xarray as xr
 
-    from ..refine import refine_tile
-
     g, n_max = cfg["grid"], cfg["steps"]["n_max"]
     kernel = _kernel(cfg, inputs)
 
     if g["refine"] > 1:
         ys, xs = window["y"], window["x"]
-        res = refine_tile(
+        res = refine.refine_tile(
             lambda j, i: kernel(*grids.points_at(g, j, i)),
             lambda j, i: grids.points_at(g, j, i),
             (ys.start, ys.stop),
@@ -222,6 +224,7 @@ STAGE = Stage(
     tile=tile,
     extra_inputs=_capture_inputs,
     tile_cost=tile_cost,
+    code_files=(refine.__file__,),
 )
 
 __all__ = [
