@@ -64,9 +64,7 @@ class GridConf:
     shape: list[int] = field(default_factory=lambda: [512, 512])
     chunk: list[int] = field(default_factory=lambda: [128, 128])
     refine: int = 1  # boundary refinement: coarse lattice every refine-th point (1 = off)
-    refine_margin: int = (
-        1  # coarse cells around a cell that must agree too before it is filled (coarsest level)
-    )
+    refine_margin: int = 1  # coarse cells around a cell that must agree too (coarsest level)
 
 
 @dataclass
