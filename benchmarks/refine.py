@@ -49,34 +49,39 @@ def _cfg(size, chunk, gamma, root, refine, margin, capture):
     )
 
 
-def run_steps(cfg):
-    """(wall seconds of the steps stage alone, opened store); its inputs are made first, untimed."""
+def run_steps(cfg, repeats=1):
+    """(best wall and best CPU seconds of the steps stage alone over ``repeats`` fresh runs, opened
+    store); its inputs are made first, untimed."""
     import xarray as xr
 
     from pipeline.execute import Executor
-    from pipeline.run import Runner
+    from pipeline.run import Runner, stage_path
     from pipeline.stages import STAGES
 
-    ex = Executor("", 0, progress=False)
-    runner = Runner(ex)
-    for _, (name, c) in STAGES["steps"].inputs(cfg).items():
-        runner.ensure(name, c)
-    t0, c0 = time.perf_counter(), time.process_time()
-    res = runner.ensure("steps", cfg)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    ex.close()
-    return (wall, cpu), xr.open_zarr(res.path).load()
+    best = [float("inf"), float("inf")]
+    for _ in range(repeats):
+        ex = Executor("", 0, progress=False)
+        runner = Runner(ex)
+        for _, (name, c) in STAGES["steps"].inputs(cfg).items():
+            runner.ensure(name, c)
+        shutil.rmtree(stage_path("steps", cfg), ignore_errors=True)
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = runner.ensure("steps", cfg)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        ex.close()
+        best = [min(best[0], wall), min(best[1], cpu)]
+    return tuple(best), xr.open_zarr(res.path).load()
 
 
-def measure(size, gamma, chunk, refine, margins, capture, bound) -> list[str]:
+def measure(size, gamma, chunk, refine, margins, capture, bound, repeats) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
         cfg = _cfg(size, chunk, gamma, root, 1, 1, capture)
-        t_full, full = run_steps(cfg)
+        t_full, full = run_steps(cfg, repeats)
         b = boundary_bound(cfg, full) if bound else float("nan")
         rows = []
         for margin in margins:
-            t_ref, ref = run_steps(_cfg(size, chunk, gamma, root, refine, margin, capture))
+            t_ref, ref = run_steps(_cfg(size, chunk, gamma, root, refine, margin, capture), repeats)
             rows.append(_row(size, gamma, margin, full, t_full, ref, t_ref, b))
     finally:
         shutil.rmtree(root, ignore_errors=True)
@@ -154,6 +159,7 @@ def main(argv=None):
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
     ap.add_argument("--no-bound", dest="bound", action="store_false", help="skip the bound column")
+    ap.add_argument("--repeats", type=int, default=1, help="fresh runs of each, best wall and CPU kept")
     args = ap.parse_args(argv)
 
     import walker
@@ -161,7 +167,7 @@ def main(argv=None):
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), 0.011, 5)  # numba cache
     print(
         f"cores: {os.cpu_count()}, rotated window, refine={args.refine}, margins={args.margins}, "
-        f"capture={'off' if args.no_capture else 'on'}, tiles <= {args.chunk}^2"
+        f"capture={'off' if args.no_capture else 'on'}, tiles <= {args.chunk}^2, best of {args.repeats}"
     )
     print(
         f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
@@ -172,7 +178,9 @@ def main(argv=None):
     if args.big:
         runs += [(args.big, g) for g in args.big_gammas]
     for size, g in runs:
-        for row in measure(size, g, args.chunk, args.refine, args.margins, not args.no_capture, args.bound):
+        for row in measure(
+            size, g, args.chunk, args.refine, args.margins, not args.no_capture, args.bound, args.repeats
+        ):
             print(row, flush=True)
 
 
