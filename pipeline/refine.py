@@ -91,6 +91,9 @@ def levels(refine: int) -> Iterator[tuple[int, int]]:
 def _block_range(v: np.ndarray, m: int) -> np.ndarray:
     """max - min of ``v`` over each cell's block (its four corners and ``m`` samples beyond them,
     clipped at the array's edges); element ``[a, b]`` is the cell whose lower-left corner is ``v[a, b]``."""
+    if m == 0:  # the four corners: plain slices, no filter
+        q = (v[:-1, :-1], v[1:, :-1], v[:-1, 1:], v[1:, 1:])
+        return np.maximum.reduce(q) - np.minimum.reduce(q)
     from scipy.ndimage import maximum_filter, minimum_filter
 
     k = 2 * m + 2
@@ -126,15 +129,14 @@ def unresolved_pairs(labels: np.ndarray, computed: np.ndarray) -> np.ndarray:
 
 class _Region:
     """The tile's region on the fine lattice: local index ``(r, c)`` is grid index ``(g0 + r, h0 + c)``;
-    ``allowed``: the tile and its ring, the only points the kernel may run on."""
+    ``lab``: ``steps * 256 + fall`` (fall codes are 0..5); ``allowed``: the tile and its ring, the
+    only points the kernel may run on."""
 
     def __init__(self, compute, start, origin, shape, tile):
         self.compute, self.start, (self.g0, self.h0) = compute, start, origin
-        self.steps = np.zeros(shape, np.int16)
-        self.fall = np.zeros(shape, np.int8)
+        self.lab = np.zeros(shape, np.int32)
         self.th = np.full(shape, np.nan)
         self.dth = np.full(shape, np.nan)
-        self.lab = np.zeros(shape, np.int64)
         self.computed = np.zeros(shape, bool)
         (r0, r1), (c0, c1) = tile
         self.allowed = np.zeros(shape, bool)
@@ -142,13 +144,9 @@ class _Region:
 
     def run(self, r: np.ndarray, c: np.ndarray) -> None:
         s, a, b, f = (np.asarray(x) for x in self.compute(r + self.g0, c + self.h0))
-        self.steps[r, c], self.th[r, c], self.dth[r, c], self.fall[r, c] = s, a, b, f
-        self.lab[r, c] = s.astype(np.int64) * 256 + (f.astype(np.int64) & 255)
+        self.th[r, c], self.dth[r, c] = a, b
+        self.lab[r, c] = s.astype(np.int32) * 256 + f
         self.computed[r, c] = True
-
-    def copy_label(self, r, c, fr, fc) -> None:
-        for a in (self.steps, self.fall, self.lab):
-            a[r, c] = a[fr, fc]
 
 
 def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> None:
@@ -156,11 +154,8 @@ def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> 
     (or, outside the tile and ring, guess) those of the others. (End states of filled points with
     ``steps == 0`` are set once at the end.)"""
     sub = (slice(None, None, s), slice(None, None, s))
-    uniform = _block_range(reg.lab[sub], m) == 0
-    with np.errstate(invalid="ignore"):
-        agree = (_block_range(np.nan_to_num(reg.th[sub], nan=np.inf), m) <= end_tol) & (
-            _block_range(np.nan_to_num(reg.dth[sub], nan=np.inf), m) <= end_tol
-        )
+    lab_s = reg.lab[sub]
+    uniform = _block_range(lab_s, m) == 0
     k = s // t
     A, B = uniform.shape
 
@@ -174,22 +169,27 @@ def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> 
         for dc in (0, 1):
             need[dr : dr + A * k, dc : dc + B * k] |= inner
     new = (np.arange(A * k + 1) % k != 0)[:, None] | (np.arange(B * k + 1) % k != 0)[None, :]
-    allowed = reg.allowed[::t, ::t]
+    fill = new & ~need
 
     fine = (slice(None, None, t), slice(None, None, t))
-    fill = new & ~need
-    for a in (reg.steps, reg.fall, reg.lab):
-        np.copyto(a[fine], per_point(a[sub][:A, :B]), where=fill)  # the cell's lower-left corner
-    walk = fill & (reg.steps[fine] == n_max) & per_point(agree)
-    for e in (reg.th, reg.dth):
-        np.copyto(e[fine], per_point(e[sub][:A, :B]), where=walk)
+    np.copyto(reg.lab[fine], per_point(lab_s[:A, :B]), where=fill)  # the cell's lower-left corner
+    walk_cells = uniform & (lab_s[:A, :B] // 256 == n_max)
+    if walk_cells.any():  # B: the corner's end state where the block's end states agree
+        with np.errstate(invalid="ignore"):
+            agree = (_block_range(np.nan_to_num(reg.th[sub], nan=np.inf), m) <= end_tol) & (
+                _block_range(np.nan_to_num(reg.dth[sub], nan=np.inf), m) <= end_tol
+            )
+        walk = fill & per_point(walk_cells & agree)
+        for e in (reg.th, reg.dth):
+            np.copyto(e[fine], per_point(e[sub][:A, :B]), where=walk)
 
+    allowed = reg.allowed[fine]
     r, c = np.nonzero(new & need & ~allowed)
     if r.size:
         a, b = np.minimum(r // k, A - 1), np.minimum(c // k, B - 1)
         near_r = np.where(2 * (r - a * k) > k, a + 1, a) * s
         near_c = np.where(2 * (c - b * k) > k, b + 1, b) * s
-        reg.copy_label(r * t, c * t, near_r, near_c)
+        reg.lab[r * t, c * t] = reg.lab[near_r, near_c]
 
     r, c = np.nonzero(new & need & allowed)
     if r.size:
@@ -251,13 +251,15 @@ def refine_tile(
         _level(reg, s, t, M if s == R else 0, n_max, end_tol)
     _grow(reg)
     out = (slice(*tile[0]), slice(*tile[1]))
-    r, c = np.nonzero(~reg.computed[out] & (reg.steps[out] == 0))
+    lab = reg.lab[out]
+    steps, fall = (lab >> 8).astype(np.int16), (lab & 255).astype(np.int8)
+    r, c = np.nonzero(~reg.computed[out] & (steps == 0))
     r, c = r + tile[0][0], c + tile[1][0]
     if r.size:  # filled points that take no step: their end state is their start point
         reg.th[r, c], reg.dth[r, c] = reg.start(r + g0, c + h0)
     return TileResult(
-        reg.steps[out].copy(),
-        reg.fall[out].copy(),
+        steps,
+        fall,
         reg.th[out].copy(),
         reg.dth[out].copy(),
         reg.computed[out].copy(),
