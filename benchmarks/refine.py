@@ -1,6 +1,6 @@
 """Boundary refinement (``grid.refine``) against the full computation: disagreement rates and speedup.
 
-    python benchmarks/refine.py                                   # 1024^2, 4 gammas; 2048^2 at 0.011, 0.019
+    python benchmarks/refine.py   # 1024^2 (256^2 tiles), 4 gammas; 2048^2 (512^2 tiles): 0.011, 0.019
     python benchmarks/refine.py --sizes 512 --gammas 0.011 --refine 16 --margins 0 --big 0 --no-bound
 
 For each gamma and size, the steps stage runs through the pipeline (dask threads, cores + 1,
@@ -154,7 +154,8 @@ def main(argv=None):
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.0178, 0.019])
     ap.add_argument("--big", type=int, default=2048, help="extra size run at --big-gammas only (0 = none)")
     ap.add_argument("--big-gammas", type=float, nargs="+", default=[0.011, 0.019])
-    ap.add_argument("--chunk", type=int, default=256)
+    ap.add_argument("--chunk", type=int, default=256, help="tile side in both runs (full and refined)")
+    ap.add_argument("--big-chunk", type=int, default=512, help="tile side at --big")
     ap.add_argument("--refine", type=int, default=8)
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
@@ -167,19 +168,20 @@ def main(argv=None):
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), 0.011, 5)  # numba cache
     print(
         f"cores: {os.cpu_count()}, rotated window, refine={args.refine}, margins={args.margins}, "
-        f"capture={'off' if args.no_capture else 'on'}, tiles <= {args.chunk}^2, best of {args.repeats}"
+        f"capture={'off' if args.no_capture else 'on'}, tiles <= {args.chunk}^2 ({args.big_chunk}^2 at "
+        f"{args.big}^2), best of {args.repeats}"
     )
     print(
         f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
         f"{'full s':>7} {'ref s':>7} {'wall x':>7} {'fullcpu':>7} {'refcpu':>7} {'cpu x':>7} "
         f"{'end=':>5} {'in B':>6} {'bound':>7}"
     )
-    runs = [(s, g) for s in args.sizes for g in args.gammas]
+    runs = [(s, g, args.chunk) for s in args.sizes for g in args.gammas]
     if args.big:
-        runs += [(args.big, g) for g in args.big_gammas]
-    for size, g in runs:
+        runs += [(args.big, g, args.big_chunk) for g in args.big_gammas]
+    for size, g, chunk in runs:
         for row in measure(
-            size, g, args.chunk, args.refine, args.margins, not args.no_capture, args.bound, args.repeats
+            size, g, chunk, args.refine, args.margins, not args.no_capture, args.bound, args.repeats
         ):
             print(row, flush=True)
 
