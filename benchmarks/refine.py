@@ -92,19 +92,11 @@ def boundary_bound(cfg, full) -> float:
     """Kernel seconds on every point / on the points next to a label boundary (both sides)."""
     import walker
     from pipeline import grids
+    from pipeline.refine import unresolved_pairs
     from pipeline.stages.steps import _attractor_attrs, capture_spec
 
     lab = full["steps"].values.astype(np.int64) * 256 + full["fall"].values
-    edge = np.zeros(lab.shape, bool)
-    for a, b in (
-        ((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
-        ((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
-        ((slice(1, None), slice(1, None)), (slice(None, -1), slice(None, -1))),
-        ((slice(1, None), slice(None, -1)), (slice(None, -1), slice(1, None))),
-    ):
-        d = lab[a] != lab[b]
-        edge[a] |= d
-        edge[b] |= d
+    edge = unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
     cap = capture_spec(cfg, _attractor_attrs(_attractor_path(cfg)))
     capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None

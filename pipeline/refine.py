@@ -200,13 +200,10 @@ def _grow(reg: _Region) -> None:
     """Compute filled points of the tile and ring 8-adjacent to a point of another label until none
     is left (the invariant)."""
     lab, computed, allowed = reg.lab, reg.computed, reg.allowed
-    need = np.zeros(lab.shape, bool)
-    for a, b, diff in _pairs(lab):
-        need[a] |= diff & ~computed[a]
-        need[b] |= diff & ~computed[b]
     nr, nc = lab.shape
     flat_lab, flat_comp, flat_ok = lab.ravel(), computed.ravel(), allowed.ravel()
-    r, c = np.nonzero(need & allowed)
+    # first the filled members of every offending pair, then only the neighbours of what changed
+    r, c = np.nonzero(unresolved_pairs(lab, computed) & ~computed & allowed)
     while r.size:
         reg.run(r, c)
         p_all = r * nc + c
