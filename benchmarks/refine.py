@@ -2,6 +2,7 @@
 
     python benchmarks/refine.py   # 1024^2 (256^2 tiles), 4 gammas; 2048^2 (512^2 tiles): 0.011, 0.019
     python benchmarks/refine.py --sizes 512 --gammas 0.011 --refine 16 --margins 0 --big 0 --no-bound
+    python benchmarks/refine.py --gammas 0.019 --big 0 --margins 0 --audit 0.01 --no-bound
 
 For each gamma and size, the steps stage runs through the pipeline (dask threads, cores + 1,
 tiles of ``--chunk``, zarr writes, the attractor store for early capture made beforehand and not
@@ -16,6 +17,11 @@ process, all threads: less sensitive to other load on the machine) with the spee
 every boundary can beat -- the kernel alone (``walker.count_steps``, all cores, same capture) on
 every grid point, over the kernel on just the points with an 8-neighbour of another label in the
 full grid (no lattice, no pipeline, no halo).
+
+``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
+compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
+upper bound) with the disagreement measured in the run without the audit, and gives the audited
+run's own disagreement (lower: the audit corrects what it finds) and speedup.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "wa
 import numpy as np  # noqa: E402
 
 
-def _cfg(size, chunk, gamma, root, refine, margin, capture):
+def _cfg(size, chunk, gamma, root, refine, margin, capture, audit=0.0):
     from pipeline.results import compose
 
     c = min(chunk, max(size // 4, 1))
@@ -42,6 +48,7 @@ def _cfg(size, chunk, gamma, root, refine, margin, capture):
             f"grid.chunk=[{c},{c}]",
             f"grid.refine={refine}",
             f"grid.refine_margin={margin}",
+            f"grid.refine_audit={audit}",
             f"steps.capture={str(capture).lower()}",
             f"output.root={root}",
         ],
@@ -73,7 +80,7 @@ def run_steps(cfg, repeats=1):
     return tuple(best), xr.open_zarr(res.path).load()
 
 
-def measure(size, gamma, chunk, refine, margins, capture, bound, repeats) -> list[str]:
+def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
         cfg = _cfg(size, chunk, gamma, root, 1, 1, capture)
@@ -83,6 +90,10 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats) -> lis
         for margin in margins:
             t_ref, ref = run_steps(_cfg(size, chunk, gamma, root, refine, margin, capture), repeats)
             rows.append(_row(size, gamma, margin, full, t_full, ref, t_ref, b))
+            if audit:
+                cfg_a = _cfg(size, chunk, gamma, root, refine, margin, capture, audit)
+                t_aud, aud = run_steps(cfg_a, repeats)
+                rows.append(_audit_row(audit, full, ref, t_full, aud, t_aud))
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return rows
@@ -140,6 +151,25 @@ def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
     )
 
 
+def _audit_row(p, full, ref, t_full, aud, t_aud) -> str:
+    """The audit's estimate of the refined grid's disagreement against the one measured (same R, M,
+    no audit), and the audited run's own disagreement and speedup."""
+    from pipeline.refine import audit_summary
+
+    def differ(ds):
+        return np.mean(
+            (full["steps"].values != ds["steps"].values) | (full["fall"].values != ds["fall"].values)
+        )
+
+    a = audit_summary(aud["refine_audit"].values, p)
+    return (
+        f"        audit p={p:g}: {a.wrong} of {a.drawn} drawn points wrong -> estimated "
+        f"{a.grid_fraction:.4%} of the grid (95 % upper {a.grid_fraction_upper:.4%}), measured without "
+        f"audit {differ(ref):.4%}; with the audit: differ {differ(aud):.4%}, computed "
+        f"{aud['computed'].values.mean():.2%}, {t_aud[0]:.1f} s, {t_full[0] / t_aud[0]:.2f}x wall"
+    )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1024])
@@ -153,6 +183,9 @@ def main(argv=None):
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
     ap.add_argument("--no-bound", dest="bound", action="store_false", help="skip the bound column")
     ap.add_argument("--repeats", type=int, default=1, help="fresh runs of each, best wall and CPU kept")
+    ap.add_argument(
+        "--audit", type=float, default=0.0, help="also run each refined case with grid.refine_audit=P"
+    )
     args = ap.parse_args(argv)
 
     import walker
@@ -173,7 +206,15 @@ def main(argv=None):
         runs += [(args.big, g, args.big_chunk) for g in args.big_gammas]
     for size, g, chunk in runs:
         for row in measure(
-            size, g, chunk, args.refine, args.margins, not args.no_capture, args.bound, args.repeats
+            size,
+            g,
+            chunk,
+            args.refine,
+            args.margins,
+            not args.no_capture,
+            args.bound,
+            args.repeats,
+            args.audit,
         ):
             print(row, flush=True)
 

@@ -65,6 +65,7 @@ class GridConf:
     chunk: list[int] = field(default_factory=lambda: [128, 128])
     refine: int = 1  # boundary refinement: coarse lattice every refine-th point (1 = off)
     refine_margin: int = 1  # coarse cells around a cell that must agree too (coarsest level)
+    refine_audit: float = 0.0  # probability of computing a filled point to measure refinement's errors
 
 
 @dataclass
@@ -382,6 +383,9 @@ def _check_unknown(c: dict, schema: dict, prefix: str = "") -> None:
 def _refine_checks(g) -> None:
     r = _integer("grid.refine", g["refine"], 1, 64)
     _integer("grid.refine_margin", g["refine_margin"], 0, 64)
+    a = _number("grid.refine_audit", g["refine_audit"], "a probability in [0, 1]")
+    if not 0.0 <= a <= 1.0:
+        _fail("grid.refine_audit", "a probability in [0, 1]", g["refine_audit"])
     crow, ccol = g["chunk"]
     if crow % r or ccol % r:
         _fail("grid.refine", f"an integer in [1, 64] dividing grid.chunk {[crow, ccol]}", r)

@@ -49,10 +49,13 @@ UNITS = {
 
 def relevant_grid(grid: dict) -> dict:
     """The grid config without the keys that do not change the grid: the window keys of the other
-    frame, and ``refine_margin`` when refinement is off (``refine == 1``)."""
+    frame, ``refine_margin`` and ``refine_audit`` when refinement is off (``refine == 1``), and
+    ``refine_audit`` when there is no audit (0: so keys made before the key existed stay valid)."""
     unused = ("theta1", "dtheta1") if grid["frame"] == "rotated" else ("u", "v")
     if grid.get("refine", 1) == 1:
-        unused += ("refine_margin",)
+        unused += ("refine_margin", "refine_audit")
+    elif not grid.get("refine_audit", 0.0):
+        unused += ("refine_audit",)
     return {k: v for k, v in grid.items() if k not in unused}
 
 

@@ -37,6 +37,14 @@ isolated single points of a fractal boundary), or thin features that enter the t
 samples without meeting one inside it. ``M >= 1`` also computes the cells next to any disagreement of
 the coarse lattice, which catches islands near other features; ``R = 1`` computes every point.
 
+**Audit** (``audit = f > 0``, :func:`audit_summary`): after growth, each filled point of the tile is
+drawn with probability ``f`` (a generator seeded by the tile's origin: the same points on every run)
+and computed. Its code in ``TileResult.audit`` says whether the label it had been given was right (1)
+or wrong (2); a wrong one breaks the invariant, so growth runs again from it and recovers the
+feature it belongs to. The fraction of wrong draws estimates, with a confidence bound, how many
+points refinement filled wrongly -- on grids too large to compute in full, where the unsafe case
+cannot otherwise be measured.
+
 **End states** of filled points: ``steps == 0`` -> the start point itself (exact: the kernel returns
 the start point for an orbit that takes no step); ``steps == n_max`` -> the cell's lower-left
 corner's end state if the end states of all samples of its block agree to ``end_tol`` (1e-12: they
@@ -53,7 +61,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["TileResult", "coarse_span", "levels", "unresolved_pairs", "refine_tile"]
+__all__ = [
+    "TileResult",
+    "AuditSummary",
+    "coarse_span",
+    "levels",
+    "unresolved_pairs",
+    "refine_tile",
+    "audit_summary",
+]
 
 END_TOL = 1e-12
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1), (1, -1), (-1, 1))
@@ -62,7 +78,8 @@ _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1), (1, -1), (-1,
 class TileResult(NamedTuple):
     """One tile: ``steps``, ``fall``, ``theta1_end``, ``dtheta1_end`` and ``computed`` (bool: the kernel
     ran for that point), arrays of the tile's shape; ``n_kernel``: points the kernel ran on, those of
-    the halo and ring included."""
+    the halo and ring included; ``audit`` (int8, the tile's shape): 0 = not drawn by the audit, 1 =
+    drawn and its filled label was right, 2 = drawn and it was wrong (all 0 without an audit)."""
 
     steps: np.ndarray
     fall: np.ndarray
@@ -70,6 +87,7 @@ class TileResult(NamedTuple):
     dtheta1_end: np.ndarray
     computed: np.ndarray
     n_kernel: int
+    audit: np.ndarray
 
 
 def coarse_span(start: int, stop: int, refine: int, halo: int) -> tuple[int, int]:
@@ -226,15 +244,19 @@ def refine_tile(
     margin: int,
     n_max: int,
     *,
+    audit: float = 0.0,
     end_tol: float = END_TOL,
 ) -> TileResult:
     """Labels of the fine points ``rows = (j0, j1)`` x ``cols = (i0, i1)`` by boundary refinement
-    (module docstring: algorithm, invariant, unsafe case, end states). ``compute`` and ``start`` as in
-    the module docstring; ``refine >= 1``, ``margin >= 0``; ``n_max``: the step cap (``steps ==
-    n_max`` is B)."""
+    (module docstring: algorithm, invariant, unsafe case, audit, end states). ``compute`` and
+    ``start`` as in the module docstring; ``refine >= 1``, ``margin >= 0``; ``n_max``: the step cap
+    (``steps == n_max`` is B); ``audit``: the probability in [0, 1] with which each filled point of
+    the tile is drawn and computed."""
     R, M = int(refine), int(margin)
     if R < 1 or M < 0:
         raise ValueError("refine must be >= 1 and margin >= 0")
+    if not 0.0 <= audit <= 1.0:
+        raise ValueError("audit must be a probability in [0, 1]")
     (j0, j1), (i0, i1) = rows, cols
     cj0, cj1 = coarse_span(j0, j1, R, M + 1)
     ci0, ci1 = coarse_span(i0, i1, R, M + 1)
@@ -248,6 +270,7 @@ def refine_tile(
         _level(reg, s, t, M if s == R else 0, n_max, end_tol)
     _grow(reg)
     out = (slice(*tile[0]), slice(*tile[1]))
+    codes = _audit(reg, out, (j0, i0), audit)
     lab = reg.lab[out]
     steps, fall = (lab >> 8).astype(np.int16), (lab & 255).astype(np.int8)
     r, c = np.nonzero(~reg.computed[out] & (steps == 0))
@@ -261,4 +284,64 @@ def refine_tile(
         reg.dth[out].copy(),
         reg.computed[out].copy(),
         int(np.count_nonzero(reg.computed)),
+        codes,
+    )
+
+
+def _audit(reg: _Region, out: tuple[slice, slice], origin: tuple[int, int], p: float) -> np.ndarray:
+    """Compute a random draw (probability ``p``) of the tile's filled points; their audit codes (tile
+    shape). Growth runs again where a drawn label was wrong."""
+    codes = np.zeros(reg.lab[out].shape, np.int8)
+    if p <= 0:
+        return codes
+    rng = np.random.default_rng([int(origin[0]), int(origin[1])])  # grid indices are >= 0
+    r, c = np.nonzero(~reg.computed[out] & (rng.random(codes.shape) < p))
+    if r.size:
+        r0, c0 = out[0].start, out[1].start
+        given = reg.lab[r + r0, c + c0].copy()
+        reg.run(r + r0, c + c0)
+        wrong = reg.lab[r + r0, c + c0] != given
+        codes[r, c] = np.where(wrong, 2, 1)
+        if wrong.any():
+            _grow(reg)
+    return codes
+
+
+class AuditSummary(NamedTuple):
+    """What an audit says of a refined grid of ``n_points``: ``drawn`` filled points computed, of
+    which ``wrong`` had been given a wrong label; ``rate`` = wrong / drawn and its one-sided
+    Clopper-Pearson ``rate_upper`` bound at ``confidence``; ``grid_fraction`` = wrong / (p n_points),
+    the estimated fraction of all grid points that refinement alone (without the audit's
+    corrections) would have got wrong, and its bound ``grid_fraction_upper``. The audit's draws and
+    the growth after them correct what they find, so the stored grid is at least this good."""
+
+    drawn: int
+    wrong: int
+    rate: float
+    rate_upper: float
+    grid_fraction: float
+    grid_fraction_upper: float
+    confidence: float
+
+
+def audit_summary(codes, p: float, confidence: float = 0.95) -> AuditSummary:
+    """:class:`AuditSummary` of the audit codes of a whole grid (``TileResult.audit``, or a refined
+    steps store's ``refine_audit`` variable) drawn with probability ``p`` (the store's attr
+    ``refine_audit``)."""
+    from scipy.stats import beta
+
+    if not 0.0 < p <= 1.0:
+        raise ValueError("p must be the audit's probability, in (0, 1]")
+    codes = np.asarray(codes)
+    drawn, wrong = int(np.count_nonzero(codes)), int(np.count_nonzero(codes == 2))
+    if drawn == 0:
+        rate, upper = float("nan"), 1.0
+    else:
+        rate = wrong / drawn
+        upper = 1.0 if wrong == drawn else float(beta.ppf(confidence, wrong + 1, drawn - wrong))
+    # drawn / p estimates how many points were filled before the audit
+    filled = drawn / p
+    n = codes.size
+    return AuditSummary(
+        drawn, wrong, rate, upper, wrong / p / n, upper * filled / n if drawn else 1.0, confidence
     )

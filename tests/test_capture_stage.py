@@ -67,6 +67,30 @@ def test_refined_store_default_margin(tmp_path, plain):
     np.testing.assert_array_equal(ref["theta1_end"].values[c], off["theta1_end"].values[c])
 
 
+def test_refined_store_with_an_audit(tmp_path, plain):
+    from pipeline.refine import audit_summary
+
+    cfg_off, off = plain
+    cfg, ref = _steps(
+        tmp_path, "steps.capture=false", "grid.refine=4", "grid.refine_margin=0", "grid.refine_audit=0.2"
+    )
+    a = ref["refine_audit"].values
+    assert ref.attrs["refine_audit"] == 0.2 and "audit_rule" in ref.attrs and a.dtype == np.int8
+    drawn = a > 0
+    assert 0 < drawn.mean() < 0.2 and ref["computed"].values[drawn].all()
+    for name in ("steps", "fall", "theta1_end"):
+        np.testing.assert_array_equal(ref[name].values[drawn], off[name].values[drawn])
+    summary = audit_summary(a, ref.attrs["refine_audit"])
+    assert summary.drawn == drawn.sum() and summary.wrong == np.count_nonzero(a == 2)
+    # the audit enters the key only when refinement is on; without it there is no such variable
+    plain_ref = compose(["grid=smoke", "steps.capture=false", "grid.refine=4", "grid.refine_margin=0"])
+    assert stage_key("steps", cfg) != stage_key("steps", plain_ref)
+    assert stage_key("steps", compose(["grid=smoke", "steps.capture=false", "grid.refine_audit=0.2"])) == (
+        stage_key("steps", cfg_off)
+    )
+    assert "refine_audit" not in off and off.attrs["refine_audit"] == 0.0
+
+
 @pytest.mark.parametrize(
     "override, key",
     [
@@ -75,6 +99,8 @@ def test_refined_store_default_margin(tmp_path, plain):
         ("grid.refine=3", "grid.refine"),  # does not divide the smoke chunk [16, 16]
         ("grid.refine=0", "grid.refine"),
         ("grid.refine_margin=-1", "grid.refine_margin"),
+        ("grid.refine_audit=1.5", "grid.refine_audit"),
+        ("grid.refine_audit=-0.1", "grid.refine_audit"),
         ("metrics.entropy_box=1", "metrics.entropy_box"),
         ("metrics.n_preimages=500", "metrics.n_preimages"),
     ],

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline import grids
-from pipeline.refine import coarse_span, levels, refine_tile, unresolved_pairs
+from pipeline.refine import audit_summary, coarse_span, levels, refine_tile, unresolved_pairs
 
 N_MAX = 50
 
@@ -283,3 +283,86 @@ def test_smoke_grid_large_margin_computes_everything_and_equals_full():
     np.testing.assert_array_equal(two["th"][c], ref[1][c])
     z = ~c & (ref[0] == 0)
     np.testing.assert_array_equal(two["th"][z], ref[1][z])
+
+
+def _slit_case():
+    def slit(j, i):  # one point wide between sample rows (R = 4): missed without an audit
+        return np.where((j == 42) & (i < 100), 7, 0)
+
+    return synthetic(slit), (64, 128)
+
+
+def test_audit_of_every_filled_point_finds_exactly_the_wrong_ones():
+    (compute, start), shape = _slit_case()
+    s = full(compute, shape)[0]
+    plain = refine_tile(compute, start, (32, 64), (0, 64), 4, 1, N_MAX)
+    assert np.all(plain.audit == 0) and np.all(plain.steps[10] == 0)  # the slit (row 42) is missed
+    all_ = refine_tile(compute, start, (32, 64), (0, 64), 4, 1, N_MAX, audit=1.0)
+    tl = s[32:64, 0:64]
+    np.testing.assert_array_equal(all_.steps, tl)
+    assert all_.computed.all()
+    np.testing.assert_array_equal(all_.audit == 2, ~plain.computed & (plain.steps != tl))
+    np.testing.assert_array_equal(all_.audit == 1, ~plain.computed & (plain.steps == tl))
+
+
+def test_partial_audit_recovers_a_missed_feature_it_hits_and_is_reproducible():
+    (compute, start), shape = _slit_case()
+    s = full(compute, shape)[0]
+    hits = 0
+    for i0 in range(0, 128, 32):
+        a = refine_tile(compute, start, (32, 64), (i0, i0 + 32), 4, 0, N_MAX, audit=0.15)
+        b = refine_tile(compute, start, (32, 64), (i0, i0 + 32), 4, 0, N_MAX, audit=0.15)
+        np.testing.assert_array_equal(a.audit, b.audit)  # seeded by the tile: the same draws
+        tl = s[32:64, i0 : i0 + 32]
+        assert not unresolved_pairs(a.steps, a.computed).any()  # the invariant holds after it
+        assert np.all(a.computed[a.audit > 0]) and np.all(a.steps[a.audit > 0] == tl[a.audit > 0])
+        drawn_on_slit = (a.audit > 0) & (tl == 7)
+        np.testing.assert_array_equal(a.audit == 2, drawn_on_slit)  # nothing else was wrong
+        if drawn_on_slit.any():  # growth from the hit follows the slit through the whole tile
+            hits += 1
+            np.testing.assert_array_equal(a.steps, tl)
+    assert hits >= 2  # 25 slit points a tile, 15 %: a miss is possible, but not in most tiles
+
+
+def test_audit_summary_bounds():
+    codes = np.zeros((100, 100), np.int8)
+    codes.flat[:1000] = 1
+    a = audit_summary(codes, 0.1)
+    assert (a.drawn, a.wrong, a.rate) == (1000, 0, 0.0)
+    assert a.rate_upper == pytest.approx(1 - 0.05 ** (1 / 1000), rel=1e-9)  # zero hits: closed form
+    assert a.grid_fraction == 0.0
+    assert a.grid_fraction_upper == pytest.approx(a.rate_upper * 1000 / 0.1 / 1e4)
+    codes.flat[:4] = 2
+    a = audit_summary(codes, 0.1)
+    assert a.wrong == 4 and a.rate == 4 / 1000 and a.grid_fraction == pytest.approx(4 / 0.1 / 1e4)
+    from scipy.stats import binom
+
+    assert binom.cdf(4, 1000, a.rate_upper) == pytest.approx(0.05, rel=1e-6)  # Clopper-Pearson
+    assert np.isnan(audit_summary(np.zeros(10), 0.5).rate)
+    with pytest.raises(ValueError, match="probability"):
+        audit_summary(codes, 0.0)
+    with pytest.raises(ValueError, match="probability"):
+        refine_tile(*_slit_case()[0], (0, 32), (0, 32), 4, 0, N_MAX, audit=1.5)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_audit_keeps_the_invariant_and_only_lowers_the_error_on_random_fields(seed):
+    shape, chunk = (96, 96), 48
+    truth = random_field(seed, shape, dots=120)
+    compute, start = field_compute(truth)
+    s = full(compute, shape)[0]
+    wrong_plain = wrong_audit = drawn = 0
+    for j0 in range(0, shape[0], chunk):
+        for i0 in range(0, shape[1], chunk):
+            args = (compute, start, (j0, j0 + chunk), (i0, i0 + chunk), 4, 0, N_MAX)
+            plain, aud = refine_tile(*args), refine_tile(*args, audit=0.3)
+            tl = s[j0 : j0 + chunk, i0 : i0 + chunk]
+            assert not unresolved_pairs(aud.steps, aud.computed).any()
+            assert np.all(aud.steps[aud.computed] == tl[aud.computed])
+            assert np.all(plain.computed <= aud.computed)  # the audit only adds computed points
+            wrong = plain.steps != tl
+            np.testing.assert_array_equal(aud.audit == 2, (aud.audit > 0) & wrong)
+            assert np.all((aud.steps != tl) <= wrong)  # it corrects, never spoils
+            wrong_plain, wrong_audit = wrong_plain + wrong.sum(), wrong_audit + (aud.steps != tl).sum()
+            drawn += np.count_nonzero(aud.audit)
+    assert wrong_plain > 0 and wrong_audit < wrong_plain and drawn > 0

@@ -6,7 +6,8 @@ Two options make it cheaper without changing ``steps``/``fall``/``in_basin`` whe
   (``walker.count_steps_serial(..., capture=(points, radius))``, radius from
   ``walker.capture_radius(jacobian, steps.capture_scale)``); no effect when the attractor is not a
   stable periodic orbit (radius 0). ``steps.capture=false`` is the paper's plain rule.
-- ``grid.refine > 1``: boundary refinement inside each tile (:mod:`pipeline.refine`).
+- ``grid.refine > 1``: boundary refinement inside each tile (:mod:`pipeline.refine`);
+  ``grid.refine_audit = p > 0`` adds its audit (variable ``refine_audit``, attr ``audit_rule``).
 """
 
 from __future__ import annotations
@@ -78,6 +79,13 @@ REFINE_RULE = (
     "corner sample's (steps == n_max, all samples of the block within 1e-12) or NaN (any other case: "
     "not provable without the orbit)"
 )
+AUDIT_RULE = (
+    "refine_audit: after refinement, each filled point was drawn with probability refine_audit "
+    "(a generator seeded by its tile's origin) and computed; refine_audit = 1 where the label it had "
+    "been given was right, 2 where it was wrong (growth then ran again from it), 0 not drawn; "
+    "pipeline.refine.audit_summary(refine_audit, attrs['refine_audit']) estimates the fraction of the "
+    "grid refinement alone got wrong, with a confidence bound"
+)
 BASIN_RULE = "in_basin = steps == n_max (walked n_max steps, hence also basin_check: the two counts agree)"
 
 
@@ -88,6 +96,7 @@ def template(cfg: dict) -> Tiling:
 
     g, s = cfg["grid"], cfg["steps"]
     shape, chunk = g["shape"], g["chunk"]
+    audit = _audit(g)
 
     def var(dtype, units, long_name, **extra):
         return (
@@ -137,9 +146,20 @@ def template(cfg: dict) -> Tiling:
             "refine": int(g["refine"]),
             "refine_margin": int(g["refine_margin"]) if g["refine"] > 1 else 0,
             "refine_rule": REFINE_RULE if g["refine"] > 1 else "off: every point computed",
+            "refine_audit": audit,
+            **({"audit_rule": AUDIT_RULE} if audit else {}),
         },
     )
+    if audit:
+        ds["refine_audit"] = var(
+            "int8", "1", "refinement audit: 0 = not drawn, 1 = filled label right, 2 = wrong (audit_rule)"
+        )
     return Tiling(ds, ("y", "x"), tuple(chunk))
+
+
+def _audit(grid: dict) -> float:
+    """The audit's probability: ``grid.refine_audit`` when refinement is on, else 0."""
+    return float(grid["refine_audit"]) if grid["refine"] > 1 else 0.0
 
 
 def _kernel(cfg: dict, inputs: dict):
@@ -196,14 +216,17 @@ def tile(cfg: dict, inputs: dict, window: dict):
             g["refine"],
             g["refine_margin"],
             n_max,
+            audit=_audit(g),
         )
         steps, fall, computed = res.steps, res.fall, res.computed
+        audit = res.audit
         th_end, dth_end = res.theta1_end, res.dtheta1_end
     else:
         steps, th_end, dth_end, fall = kernel(*grids.points(g, window))
         computed = np.ones(steps.shape, dtype=bool)
+        audit = None
     dims = ("y", "x")
-    return xr.Dataset(
+    out = xr.Dataset(
         {
             "steps": (dims, steps),
             "fall": (dims, fall),
@@ -214,6 +237,9 @@ def tile(cfg: dict, inputs: dict, window: dict):
             "computed": (dims, computed),
         }
     )
+    if audit is not None and _audit(g):
+        out["refine_audit"] = (dims, audit)
+    return out
 
 
 STAGE = Stage(
@@ -229,6 +255,7 @@ STAGE = Stage(
 
 __all__ = [
     "STAGE",
+    "AUDIT_RULE",
     "BASIN_RULE",
     "CAPTURE_RULE",
     "REFINE_RULE",
