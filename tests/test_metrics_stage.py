@@ -83,3 +83,34 @@ def test_metrics_store_on_smoke_grid_and_table(tmp_path):
     assert open(csv_path).readline().strip() == ",".join(TABLE_COLUMNS)
     assert "| 0.011 | rotated 32x32 |" in open(md_path).read()
     assert summary(ds)["gamma"] == 0.011
+    assert "computed_fraction" not in ds  # not refined: nothing to say
+
+
+def test_metrics_of_a_refined_store_say_what_its_audit_found(tmp_path):
+    from pipeline.execute import Executor
+    from pipeline.refine import audit_summary
+    from pipeline.results import compose
+    from pipeline.run import Runner
+
+    cfg = compose(
+        [
+            "grid=smoke",
+            f"output.root={tmp_path}",
+            "steps.capture=false",
+            "grid.refine=4",
+            "grid.refine_audit=0.25",
+        ]
+    )
+    ex = Executor("", 2, progress=False)
+    try:
+        runner = Runner(ex)
+        ds = xr.open_zarr(runner.ensure("metrics", cfg).path).load()
+        steps = xr.open_zarr(runner.ensure("steps", cfg).path).load()
+    finally:
+        ex.close()
+    a = audit_summary(steps["refine_audit"].values, 0.25)
+    assert float(ds["computed_fraction"]) == steps["computed"].values.mean() < 1
+    assert int(ds["audit_drawn"]) == a.drawn > 0 and int(ds["audit_wrong"]) == a.wrong
+    assert float(ds["audit_wrong_fraction"]) == a.grid_fraction
+    assert 0 < float(ds["audit_wrong_fraction_upper"]) == a.grid_fraction_upper < 1
+    assert summary(ds)["audit_wrong_fraction_upper"] == a.grid_fraction_upper

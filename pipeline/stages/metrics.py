@@ -17,6 +17,11 @@ Per gamma (on the steps store's grid), all from :mod:`walker.metrics`:
 - the **widths** of D and of B across W^cs along it (``walker.metrics.width_profile``, ``n_bins``
   bins in theta1, reported against v = theta1 - theta1' on W^cs).
 
+- on a refined steps store (``grid.refine > 1``), ``computed_fraction`` (where the kernel ran) and,
+  with its audit (``grid.refine_audit > 0``), ``audit_wrong_fraction`` and
+  ``audit_wrong_fraction_upper``: the estimated fraction of the grid that refinement alone got
+  wrong, with its 95 % bound (:func:`pipeline.refine.audit_summary`) -- how far to trust the rest.
+
 A JSON copy of the scalars is written next to the store (``<store>.summary.json``);
 :func:`table_rows` / :func:`write_table` make the cross-gamma table of ``task=metrics-table``.
 """
@@ -121,8 +126,10 @@ def build(cfg: dict, inputs: dict):
     def v0(val, units, long_name):
         return ((), val, {"units": units, "long_name": long_name})
 
+    refined = _refinement_vars(ds, v0)
     return xr.Dataset(
         {
+            **refined,
             "area_D": v0(r["area_D"], area_u, "area of D (section coordinates)"),
             "area_D_err": v0(r["area_D_err"], area_u, "grid-convergence error of area_D (see error_rule)"),
             "area_B": v0(r["area_B"], area_u, "area of B (section coordinates)"),
@@ -174,6 +181,24 @@ def build(cfg: dict, inputs: dict):
             "ln2": math.log(2.0),
         },
     )
+
+
+def _refinement_vars(ds, v0) -> dict:
+    """Scalars saying how much of a refined steps store was computed and what its audit found."""
+    if int(ds.attrs.get("refine", 1)) <= 1:
+        return {}
+    from ..refine import audit_summary
+
+    out = {"computed_fraction": v0(float(ds["computed"].values.mean()), "1", "fraction of points computed")}
+    if "refine_audit" in ds:
+        a = audit_summary(ds["refine_audit"].values, float(ds.attrs["refine_audit"]))
+        out["audit_wrong_fraction"] = v0(a.grid_fraction, "1", "estimated fraction refinement got wrong")
+        out["audit_wrong_fraction_upper"] = v0(
+            a.grid_fraction_upper, "1", f"one-sided {a.confidence:.0%} upper bound of audit_wrong_fraction"
+        )
+        out["audit_drawn"] = v0(a.drawn, "1", "filled points the audit computed")
+        out["audit_wrong"] = v0(a.wrong, "1", "of which had been filled with a wrong label")
+    return out
 
 
 def _json_float(v) -> float | None:
