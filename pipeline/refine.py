@@ -312,8 +312,10 @@ class AuditSummary(NamedTuple):
     which ``wrong`` had been given a wrong label; ``rate`` = wrong / drawn and its one-sided
     Clopper-Pearson ``rate_upper`` bound at ``confidence``; ``grid_fraction`` = wrong / (p n_points),
     the estimated fraction of all grid points that refinement alone (without the audit's
-    corrections) would have got wrong, and its bound ``grid_fraction_upper``. The audit's draws and
-    the growth after them correct what they find, so the stored grid is at least this good."""
+    corrections) would have got wrong, and its bound ``grid_fraction_upper`` (``drawn / p`` stands
+    for the number of points filled before the audit: relative error about ``drawn ** -0.5``). The
+    draws and the growth after them only correct, so the stored grid has no more wrong points than
+    refinement alone would have left."""
 
     drawn: int
     wrong: int
