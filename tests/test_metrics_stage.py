@@ -81,7 +81,9 @@ def test_metrics_store_on_smoke_grid_and_table(tmp_path):
     assert list(rows[0]) == list(TABLE_COLUMNS) and rows[0]["grid"] == "rotated 32x32"
     csv_path, md_path = write_table(rows, tmp_path / "table")
     assert open(csv_path).readline().strip() == ",".join(TABLE_COLUMNS)
-    assert "| 0.011 | rotated 32x32 |" in open(md_path).read()
+    md = open(md_path).read()
+    assert "| 0.011 | rotated 32x32 |" in md
+    assert md.rstrip().endswith("| - | - |")  # computed_fraction, audit bound: not refined
     assert summary(ds)["gamma"] == 0.011
     assert "computed_fraction" not in ds  # not refined: nothing to say
 
@@ -114,3 +116,6 @@ def test_metrics_of_a_refined_store_say_what_its_audit_found(tmp_path):
     assert float(ds["audit_wrong_fraction"]) == a.grid_fraction
     assert 0 < float(ds["audit_wrong_fraction_upper"]) == a.grid_fraction_upper < 1
     assert summary(ds)["audit_wrong_fraction_upper"] == a.grid_fraction_upper
+    row = table_rows({0.011: ds})[0]
+    assert row["computed_fraction"] == float(ds["computed_fraction"])
+    assert row["audit_wrong_fraction_upper"] == a.grid_fraction_upper

@@ -50,6 +50,8 @@ TABLE_COLUMNS = (
     "S_b",
     "S_bb",
     "fractal",
+    "computed_fraction",
+    "audit_wrong_fraction_upper",
 )
 
 
@@ -241,7 +243,7 @@ def _fmt(v) -> str:
     if isinstance(v, bool):
         return "yes" if v else "no"
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return "-" if math.isnan(v) else f"{v:.4g}"
     return str(v)
 
 
