@@ -56,44 +56,56 @@ def _cfg(size, chunk, gamma, root, refine, margin, capture, audit=0.0):
     )
 
 
-def run_steps(cfg, repeats=1):
-    """(best wall and best CPU seconds of the steps stage alone over ``repeats`` fresh runs, opened
-    store); its inputs are made first, untimed."""
-    import xarray as xr
-
+def run_steps(cfg):
+    """(wall seconds, CPU seconds) of one fresh run of the steps stage alone, and its store's path;
+    its inputs are made first, untimed."""
     from pipeline.execute import Executor
     from pipeline.run import Runner, stage_path
     from pipeline.stages import STAGES
 
-    best = [float("inf"), float("inf")]
+    ex = Executor("", 0, progress=False)
+    runner = Runner(ex)
+    for _, (name, c) in STAGES["steps"].inputs(cfg).items():
+        runner.ensure(name, c)
+    shutil.rmtree(stage_path("steps", cfg), ignore_errors=True)
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = runner.ensure("steps", cfg)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    ex.close()
+    return (wall, cpu), res.path
+
+
+def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
+    """Best wall and best CPU seconds of each config over ``repeats`` rounds, and each one's opened
+    store. Every round runs every config once, in turn, so a slow spell of this shared machine
+    lands on all of them alike instead of on one config's block of repeats."""
+    import xarray as xr
+
+    best = {k: (float("inf"), float("inf")) for k in cfgs}
+    paths = {}
     for _ in range(repeats):
-        ex = Executor("", 0, progress=False)
-        runner = Runner(ex)
-        for _, (name, c) in STAGES["steps"].inputs(cfg).items():
-            runner.ensure(name, c)
-        shutil.rmtree(stage_path("steps", cfg), ignore_errors=True)
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = runner.ensure("steps", cfg)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        ex.close()
-        best = [min(best[0], wall), min(best[1], cpu)]
-    return tuple(best), xr.open_zarr(res.path).load()
+        for k, cfg in cfgs.items():
+            t, paths[k] = run_steps(cfg)
+            best[k] = (min(best[k][0], t[0]), min(best[k][1], t[1]))
+    return best, {k: xr.open_zarr(p).load() for k, p in paths.items()}
 
 
 def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
-        cfg = _cfg(size, chunk, gamma, root, 1, 1, capture)
-        t_full, full = run_steps(cfg, repeats)
-        b = boundary_bound(cfg, full) if bound else float("nan")
-        rows = []
-        for margin in margins:
-            t_ref, ref = run_steps(_cfg(size, chunk, gamma, root, refine, margin, capture), repeats)
-            rows.append(_row(size, gamma, margin, full, t_full, ref, t_ref, b))
+        cfgs = {"full": _cfg(size, chunk, gamma, root, 1, 1, capture)}
+        for m in margins:
+            cfgs[m] = _cfg(size, chunk, gamma, root, refine, m, capture)
             if audit:
-                cfg_a = _cfg(size, chunk, gamma, root, refine, margin, capture, audit)
-                t_aud, aud = run_steps(cfg_a, repeats)
-                rows.append(_audit_row(audit, full, ref, t_full, aud, t_aud))
+                cfgs[("audit", m)] = _cfg(size, chunk, gamma, root, refine, m, capture, audit)
+        t, ds = best_times(cfgs, repeats)
+        full = ds["full"]
+        b = boundary_bound(cfgs["full"], full) if bound else float("nan")
+        rows = []
+        for m in margins:
+            rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], b))
+            if audit:
+                rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return rows
@@ -182,7 +194,9 @@ def main(argv=None):
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
     ap.add_argument("--no-bound", dest="bound", action="store_false", help="skip the bound column")
-    ap.add_argument("--repeats", type=int, default=1, help="fresh runs of each, best wall and CPU kept")
+    ap.add_argument(
+        "--repeats", type=int, default=1, help="rounds of runs, every case in turn; best wall, best CPU"
+    )
     ap.add_argument(
         "--audit", type=float, default=0.0, help="also run each refined case with grid.refine_audit=P"
     )
