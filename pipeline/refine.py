@@ -1,5 +1,5 @@
 """Boundary refinement of one grid tile: a coarse lattice, halved level by level where it disagrees,
-then grown along every label boundary until both sides of it are computed.
+and the tile's border, then grown along every label boundary until both sides of it are computed.
 
 Pure (no IO): the caller passes the kernel ``compute(rows, cols) -> (steps, theta1_end, dtheta1_end,
 fall)`` over integer grid indices (1-D arrays; indices outside the grid are points of the same
@@ -21,21 +21,26 @@ others.
    uniform cell get its label (filled, ``computed = False``); those of a cell that is not uniform are
    computed (in the tile and its ring; beyond, they take the nearest corner's label and only serve as
    the halo's guesses).
-3. *Growth*: while two 8-adjacent points of the tile and its ring carry different labels and one of
+3. *Border*: the tile's outermost rows and columns are computed (``4 (n - 1)`` points of an
+   ``n x n`` tile: 0.8 % at 512^2), so that a feature crossing a tile seam, or entering the window
+   from outside, is met where it crosses.
+4. *Growth*: while two 8-adjacent points of the tile and its ring carry different labels and one of
    them was filled, the filled one is computed; each pass checks only the neighbours of the points
    computed in the previous one, so a feature is followed along its whole length from wherever it was
    found.
 
 **Invariant** (tested): in the result, any two 8-adjacent points of the tile and its ring with
-different labels were both computed. Hence every label region (8-connected, within the tile and its
-ring) that contains one computed or correctly filled point is exact throughout: an error can survive
-only in a region that is filled *entirely* with the label of everything around it. That is the
-**unsafe case**: islands, and slits or stripes whose only contact with the rest of their label lies
-outside the ring, that contain no sample of any level and no point of a cell whose samples disagree
--- in practice features narrower than the lattice spacing ``R`` in every direction (for example
-isolated single points of a fractal boundary), or thin features that enter the tile between two
-samples without meeting one inside it. ``M >= 1`` also computes the cells next to any disagreement of
-the coarse lattice, which catches islands near other features; ``R = 1`` computes every point.
+different labels were both computed; and since two 8-adjacent points of different tiles are both on
+their tiles' borders, the same holds for the whole grid assembled from the tiles. Hence every label
+region of the grid (8-connected) that contains one computed or correctly filled point is exact
+throughout: an error can survive only in a region that is filled *entirely* with the label of
+everything around it. That is the **unsafe case**: islands and slits or stripes inside a tile that
+contain no sample of any level, no point of a cell whose samples disagree and no point of the tile's
+border -- in practice features narrower than the lattice spacing ``R`` in every direction (for
+example isolated single points of a fractal boundary), or thin features lying between two sample
+rows or columns. Results depend on the tiling only there (a feature that one tiling's borders cross
+is caught, and missed by another). ``M >= 1`` also computes the cells next to any disagreement of the
+coarse lattice, which catches islands near other features; ``R = 1`` computes every point.
 
 **Audit** (``audit = f > 0``, :func:`audit_summary`): after growth, each filled point of the tile is
 drawn with probability ``f`` (a generator seeded by the tile's origin: the same points on every run)
@@ -214,6 +219,19 @@ def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> 
         reg.run(r * t, c * t)
 
 
+def _border(reg: _Region, tile: tuple[tuple[int, int], tuple[int, int]]) -> None:
+    """Compute the tile's outermost rows and columns where they were filled: any two 8-adjacent
+    points of different tiles are then both computed, so the invariant holds across tile seams
+    (and a feature entering the window from outside is caught where it enters)."""
+    (r0, r1), (c0, c1) = tile
+    edge = np.zeros(reg.lab.shape, bool)
+    edge[r0:r1, c0:c1] = True
+    edge[r0 + 1 : r1 - 1, c0 + 1 : c1 - 1] = False
+    r, c = np.nonzero(edge & ~reg.computed)
+    if r.size:
+        reg.run(r, c)
+
+
 def _grow(reg: _Region) -> None:
     """Compute filled points of the tile and ring 8-adjacent to a point of another label until none
     is left (the invariant)."""
@@ -268,6 +286,7 @@ def refine_tile(
     reg.run(r.ravel(), c.ravel())
     for s, t in levels(R):
         _level(reg, s, t, M if s == R else 0, n_max, end_tol)
+    _border(reg, tile)
     _grow(reg)
     out = (slice(*tile[0]), slice(*tile[1]))
     codes = _audit(reg, out, (j0, i0), audit)

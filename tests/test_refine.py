@@ -113,9 +113,10 @@ def field_compute(lab):
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize(("refine", "margin"), [(2, 0), (4, 0), (4, 1), (8, 0), (6, 1)])
 def test_invariant_and_its_consequence_on_random_fields(seed, refine, margin):
-    """In every tile: no two 8-adjacent points of different labels unless both were computed; hence
-    a wrong point lies only in a label region (8-connected, within the tile) without any computed
-    point -- and the kernel ran on the lattice and on far fewer points than the tile."""
+    """In every tile and over the whole grid: no two 8-adjacent points of different labels unless
+    both were computed; hence a wrong point lies only in a label region (8-connected, within the
+    tile, and within the grid) without any computed point -- and the kernel ran on the lattice and
+    on far fewer points than the tile."""
     from scipy.ndimage import label as components
 
     shape, chunk = (96, 96), 48
@@ -138,8 +139,18 @@ def test_invariant_and_its_consequence_on_random_fields(seed, refine, margin):
                 for k in np.unique(comp[wrong & (tl == v)]):
                     assert not r.computed[comp == k].any()  # an untouched region, all of it wrong
                     assert np.all(wrong[comp == k])
-    # the isolated points are the unsafe case: some are missed, never anything else
+    # across tile seams too (every tile computes its border): the whole grid keeps the invariant,
+    # and a wrong point lies only in a label region of the whole grid without any computed point
     out = run_tiles(compute, start, shape, chunk, refine, margin)
+    assert not unresolved_pairs(out["steps"], out["computed"]).any()
+    seams = (np.arange(shape[0]) % chunk == 0) | (np.arange(shape[0]) % chunk == chunk - 1)
+    assert out["computed"][seams].all() and out["computed"][:, seams].all()
+    wrong = out["steps"] != s
+    for v in np.unique(s[wrong]):
+        comp, n = components(s == v, structure=np.ones((3, 3)))
+        for k in np.unique(comp[wrong & (s == v)]):
+            assert not out["computed"][comp == k].any() and np.all(wrong[comp == k])
+    # the isolated points are the unsafe case: some are missed, never anything else
     assert out["computed"].mean() < 0.75
 
 
@@ -185,28 +196,31 @@ def test_basin_without_a_common_end_state_is_filled_with_nan():
     np.testing.assert_array_equal(out["th"][c], th[c])
 
 
-def test_thin_slit_between_sample_rows_is_missed_on_a_sample_row_it_is_exact():
+def test_thin_slit_between_sample_rows_is_missed_inside_a_tile_found_from_a_border_or_sample_row():
     R = 4
 
-    def slit(j, i):  # one point wide, on row 42 (between sample rows 40 and 44), i < 100
-        return np.where((j == 42) & (i < 100), 7, 0)
+    def inner(j, i):  # one point wide on row 42 (between sample rows 40 and 44), inside tile (32, 32)
+        return np.where((j == 42) & (i >= 36) & (i < 60), 7, 0)
 
-    compute, start = synthetic(slit)
+    compute, start = synthetic(inner)
     shape = (64, 128)
     s = full(compute, shape)[0]
     out = run_tiles(compute, start, shape, 32, R, 1)
-    # the documented unsafe case: a slit thinner than R between two sample rows is missed (here
-    # everywhere: it never meets a sample)
-    assert np.all(out["steps"][42, :80] == 0) and np.all(s[42, :80] == 7)
-    # the same slit on a sample row (row 44) is seen by the samples and computed exactly
+    # the documented unsafe case: a slit thinner than R between two sample rows that meets no
+    # sample and no tile border is missed
+    assert np.all(out["steps"][42, 36:60] == 0) and np.all(s[42, 36:60] == 7)
 
-    def slit_on_row(j, i):
-        return np.where((j == 44) & (i < 100), 7, 0)
+    def crossing(j, i):  # the same slit, but it crosses tile borders (columns 31 | 32, 63 | 64, ...)
+        return np.where((j == 42) & (i < 100), 7, 0)
 
-    compute, start = synthetic(slit_on_row)
-    s = full(compute, shape)[0]
-    out = run_tiles(compute, start, shape, 32, R, 1)
-    np.testing.assert_array_equal(out["steps"], s)
+    def on_row(j, i):  # on a sample row (row 44), inside one tile
+        return np.where((j == 44) & (i >= 36) & (i < 60), 7, 0)
+
+    for fn in (crossing, on_row):
+        compute, start = synthetic(fn)
+        s = full(compute, shape)[0]
+        out = run_tiles(compute, start, shape, 32, R, 1)
+        np.testing.assert_array_equal(out["steps"], s)
 
 
 def test_slanted_thin_slit_is_followed_from_wherever_it_meets_a_sample():
@@ -236,10 +250,9 @@ def test_thin_slit_joined_to_a_sampled_region_is_followed_to_its_tip_within_the_
     one = run_tiles(compute, start, shape, (64, 128), R, 0)
     np.testing.assert_array_equal(one["steps"], s)
     # with two tiles the slit enters the left one between samples, joined to its block only in the
-    # right one: the documented unsafe case (the right tile is still exact)
+    # right one: the left tile computes its border, meets the slit there and follows it
     two = run_tiles(compute, start, shape, 64, R, 0)
-    np.testing.assert_array_equal(two["steps"][:, 64:], s[:, 64:])
-    assert np.all(two["steps"][42, 30:64] == 0) and np.all(s[42, 30:64] == 7)
+    np.testing.assert_array_equal(two["steps"], s)
 
 
 def test_one_point_wide_diagonal_line_is_followed():
@@ -286,8 +299,8 @@ def test_smoke_grid_large_margin_computes_everything_and_equals_full():
 
 
 def _slit_case():
-    def slit(j, i):  # one point wide between sample rows (R = 4): missed without an audit
-        return np.where((j == 42) & (i < 100), 7, 0)
+    def slit(j, i):  # one point wide between sample rows (R = 4), inside tile rows 32-63, columns
+        return np.where((j == 42) & (i >= 6) & (i < 58), 7, 0)  # 0-63: missed without an audit
 
     return synthetic(slit), (64, 128)
 
@@ -306,8 +319,11 @@ def test_audit_of_every_filled_point_finds_exactly_the_wrong_ones():
 
 
 def test_partial_audit_recovers_a_missed_feature_it_hits_and_is_reproducible():
-    (compute, start), shape = _slit_case()
-    s = full(compute, shape)[0]
+    def slits(j, i):  # in each 32-column tile, one slit of 24 points that touches no tile border
+        return np.where((j == 42) & (i % 32 >= 4) & (i % 32 < 28), 7, 0)
+
+    compute, start = synthetic(slits)
+    s = full(compute, (64, 128))[0]
     hits = 0
     for i0 in range(0, 128, 32):
         a = refine_tile(compute, start, (32, 64), (i0, i0 + 32), 4, 0, N_MAX, audit=0.15)
@@ -321,7 +337,7 @@ def test_partial_audit_recovers_a_missed_feature_it_hits_and_is_reproducible():
         if drawn_on_slit.any():  # growth from the hit follows the slit through the whole tile
             hits += 1
             np.testing.assert_array_equal(a.steps, tl)
-    assert hits >= 2  # 25 slit points a tile, 15 %: a miss is possible, but not in most tiles
+    assert hits >= 2  # 24 slit points a tile, 15 %: a miss is possible, but not in most tiles
 
 
 def test_audit_summary_bounds():
