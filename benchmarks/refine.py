@@ -11,7 +11,9 @@ timed) into a temp dir: in full (``grid.refine=1``) and refined (``grid.refine=R
 It prints the fraction of grid points whose ``steps``, ``fall`` or ``in_basin`` differ between
 the two (target <= 0.1 %), the fraction the kernel ran on (``computed``), wall and CPU times (this
 process, all threads: less sensitive to other load on the machine) with the speedups (target
->= 4x), and whether the end states of the computed points are bit-identical.
+>= 4x), and whether the end states of the computed points are bit-identical; where points differ, a line
+under the row says how many 8-connected features they form, the largest, and how many touch a
+tile border.
 
 ``bound`` (with ``--bound``, the default): the speedup no refinement that computes both sides of
 every boundary can beat -- the kernel alone (``walker.count_steps``, all cores, same capture) on
@@ -104,6 +106,7 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
         rows = []
         for m in margins:
             rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], b))
+            rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
     finally:
@@ -142,6 +145,25 @@ def _attractor_path(cfg):
     from pipeline.run import stage_key, stage_path
 
     return stage_path("attractor", cfg, stage_key("attractor", cfg))
+
+
+def _wrong_features(full, ref, chunk) -> list[str]:
+    """A line on the points the refined grid got wrong (none: no line): how many, in how many
+    8-connected features, the largest, and how many features touch a tile border (the seam case)."""
+    from scipy.ndimage import label
+
+    wrong = (full["steps"].values != ref["steps"].values) | (full["fall"].values != ref["fall"].values)
+    if not wrong.any():
+        return []
+    feat, n = label(wrong, structure=np.ones((3, 3)))
+    sizes = np.bincount(feat.ravel())[1:]
+    j, i = np.arange(wrong.shape[0]) % chunk[0], np.arange(wrong.shape[1]) % chunk[1]
+    border = ((j == 0) | (j == chunk[0] - 1))[:, None] | ((i == 0) | (i == chunk[1] - 1))[None, :]
+    at_border = np.unique(feat[border & wrong]).size
+    return [
+        f"        wrong: {int(wrong.sum())} points in {n} features (largest {int(sizes.max())}), "
+        f"{at_border} touching a tile border"
+    ]
 
 
 def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
