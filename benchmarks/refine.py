@@ -147,12 +147,21 @@ def _attractor_path(cfg):
     return stage_path("attractor", cfg, stage_key("attractor", cfg))
 
 
+def _wrong(full, ds) -> np.ndarray:
+    """Where ``ds`` differs from the full run in ``steps``, ``fall`` or ``in_basin``."""
+    return (
+        (full["steps"].values != ds["steps"].values)
+        | (full["fall"].values != ds["fall"].values)
+        | (full["in_basin"].values != ds["in_basin"].values)
+    )
+
+
 def _wrong_features(full, ref, chunk) -> list[str]:
     """A line on the points the refined grid got wrong (none: no line): how many, in how many
     8-connected features, the largest, and how many features touch a tile border (the seam case)."""
     from scipy.ndimage import label
 
-    wrong = (full["steps"].values != ref["steps"].values) | (full["fall"].values != ref["fall"].values)
+    wrong = _wrong(full, ref)
     if not wrong.any():
         return []
     feat, n = label(wrong, structure=np.ones((3, 3)))
@@ -167,11 +176,7 @@ def _wrong_features(full, ref, chunk) -> list[str]:
 
 
 def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
-    differ = (
-        (full["steps"].values != ref["steps"].values)
-        | (full["fall"].values != ref["fall"].values)
-        | (full["in_basin"].values != ref["in_basin"].values)
-    )
+    differ = _wrong(full, ref)
     d_b = np.mean(full["in_basin"].values != ref["in_basin"].values)
     comp = ref["computed"].values
     same_end = np.array_equal(
@@ -190,17 +195,12 @@ def _audit_row(p, full, ref, t_full, aud, t_aud) -> str:
     no audit), and the audited run's own disagreement and speedup."""
     from pipeline.refine import audit_summary
 
-    def differ(ds):
-        return np.mean(
-            (full["steps"].values != ds["steps"].values) | (full["fall"].values != ds["fall"].values)
-        )
-
     a = audit_summary(aud["refine_audit"].values, p)
     return (
         f"        audit p={p:g}: {a.wrong} of {a.drawn} drawn points wrong -> estimated "
         f"{a.grid_fraction:.4%} of the grid (95 % upper {a.grid_fraction_upper:.4%}), measured without "
-        f"audit {differ(ref):.4%}; with the audit: differ {differ(aud):.4%}, computed "
-        f"{aud['computed'].values.mean():.2%}, {t_aud[0]:.1f} s, {t_full[0] / t_aud[0]:.2f}x wall"
+        f"audit {_wrong(full, ref).mean():.4%}; with the audit: differ {_wrong(full, aud).mean():.4%}, "
+        f"computed {aud['computed'].values.mean():.2%}, {t_aud[0]:.1f} s, {t_full[0] / t_aud[0]:.2f}x wall"
     )
 
 
