@@ -11,7 +11,8 @@ gamma = 0.011 it prints:
 - scipy ``solve_ivp`` (DOP853, rtol = atol = 1e-10 by default, events) on a subset of the integrating
   points, scaled per stride; the ratio; and the disagreement with walker on that subset (max
   |difference| on S and on the step time, number of fall-classification mismatches);
-- ``count_steps`` (n_max = 50) on 1 and on 2 numba threads, and the speedup.
+- ``count_steps`` (n_max = 50) on 1 and on 2 numba threads, on ``--thread-points`` (20 000) points of
+  their own, and the speedup.
 
 Targets (from the issue): >= 300x scipy per core at 1e-9 agreement; <= 10 us per full stride;
 2 cores >= 1.8x one core. Times are the best of a few repeats; on a shared machine they are noisy.
@@ -101,6 +102,9 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--points", type=int, default=2000)
     p.add_argument("--scipy-points", type=int, default=100)
+    p.add_argument(
+        "--thread-points", type=int, default=20000, help="points of the 1- vs 2-thread count_steps timing"
+    )
     p.add_argument("--n-max", type=int, default=50)
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--scipy-rtol", type=float, default=1e-10)
@@ -159,7 +163,11 @@ def main(argv=None):
         f"classification mismatches = {int((kf_cmp != sf).sum())}"
     )
 
-    # count_steps on 1 and 2 threads.
+    # count_steps on 1 and 2 threads, on its own larger draw: on 2000 points a run lasts 0.02 s and
+    # the ratio swung between 1.2x and 1.8x from run to run (thread start-up, uneven halves).
+    th, dth = walker.from_rotated(
+        rng.uniform(-0.04, 0.02, a.thread_points), rng.uniform(0.2, 1.0, a.thread_points)
+    )
     nthreads = numba.get_num_threads()
     res = {}
     # Alternate 1 and 2 threads in each repeat, so that load from other processes hits both alike.
