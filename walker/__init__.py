@@ -26,6 +26,7 @@ from .bifurcation import (
     transient_lifetimes,
     walker_step,
 )
+from .capture import CaptureIndex, capture_index, capture_radius
 from .integrate import (
     FALL_BACKWARD,
     FALL_CAUSES,
@@ -62,7 +63,6 @@ from .orbits import (
 from .stride import (
     DEFAULT_SETTINGS,
     IntegratorSettings,
-    capture_radius,
     count_steps,
     count_steps_serial,
     heelstrike,
@@ -90,6 +90,8 @@ __all__ = [
     "DEFAULT_SETTINGS",
     "IntegratorSettings",
     "capture_radius",
+    "capture_index",
+    "CaptureIndex",
     "count_steps",
     "count_steps_serial",
     "energy_excess",

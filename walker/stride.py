@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .capture import NO_CAPTURE, CaptureIndex, capture_index, captured
 from .integrate import (
     DEFAULT_DT_SCAN,
     DEFAULT_H_MAX,
@@ -36,7 +37,6 @@ __all__ = [
     "count_steps",
     "count_steps_serial",
     "orbit",
-    "capture_radius",
 ]
 
 
@@ -184,13 +184,11 @@ def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
 
 
 @njit(cache=True, nogil=True)
-def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2):
-    # cap: points of a stable periodic orbit (period p = cap.shape[0], may be 0); an orbit that
-    # comes within sqrt(cap_r2) of one of them is inside the orbit's basin and is counted as walking
-    # n_max steps, its end state being the orbit point it would be at after n_max steps.
+def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co):
+    # cp, cg, cd, cs, co: a walker.capture.CaptureIndex; an orbit that enters one of its balls is
+    # counted as walking n_max steps, its end state being the point the index gives.
     steps = 0
     cause = FALL_NONE
-    p = cap.shape[0]
     while steps < n_max:
         a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
         if f != FALL_NONE:
@@ -199,23 +197,20 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap
         th = a
         dth = b
         steps += 1
-        for j in range(p):
-            d0 = th - cap[j, 0]
-            d1 = dth - cap[j, 1]
-            if d0 * d0 + d1 * d1 < cap_r2:
-                k = (j + n_max - steps) % p
-                return n_max, cap[k, 0], cap[k, 1], FALL_NONE
+        k = captured(th, dth, steps, n_max, cp, cg, cd, cs, co)
+        if k >= 0:
+            return n_max, cp[k, 0], cp[k, 1], FALL_NONE
     return steps, th, dth, cause
 
 
 @njit(cache=True, nogil=True)
 def _count_serial(
-    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, cap_r2, o_s, o_th, o_dth, o_f
+    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cp, cg, cd, cs, co, o_s, o_th, o_dth, o_f
 ):
     ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
         s, a, b, f = _count_one(
-            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
+            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co
         )
         o_s[i] = s
         o_th[i] = a
@@ -225,7 +220,25 @@ def _count_serial(
 
 @njit(cache=True, nogil=True, parallel=True)
 def _count_parallel(
-    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, cap_r2, o_s, o_th, o_dth, o_f, nblocks
+    th,
+    dth,
+    gamma,
+    n_max,
+    order,
+    tol,
+    h_max,
+    t_max,
+    dt_scan,
+    cp,
+    cg,
+    cd,
+    cs,
+    co,
+    o_s,
+    o_th,
+    o_dth,
+    o_f,
+    nblocks,
 ):
     # Points of the basin cost n_max strides and cluster in space: interleave the points over many
     # blocks so that every thread gets a fair share of them.
@@ -234,7 +247,7 @@ def _count_parallel(
         ws = np.zeros((WS_ROWS, WS_COLS))
         for i in range(blk, n, nblocks):
             s, a, b, f = _count_one(
-                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap, cap_r2
+                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co
             )
             o_s[i] = s
             o_th[i] = a
@@ -242,24 +255,30 @@ def _count_parallel(
             o_f[i] = f
 
 
-def _capture_args(capture):
+def _capture_args(capture, n_max):
+    """``capture`` (None, ``(points, radius)`` or ``(points, radius, periodic)``) as the kernels'
+    :class:`walker.capture.CaptureIndex`."""
     if capture is None:
-        return np.zeros((0, 2)), 0.0
-    points, radius = capture
-    pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
-    r = float(radius)
-    if not (np.all(np.isfinite(pts)) and math.isfinite(r) and r >= 0.0):
-        raise ValueError("capture must be (finite orbit points of shape (p, 2), radius >= 0)")
-    return pts, r * r
+        return NO_CAPTURE
+    if isinstance(capture, CaptureIndex):  # built once for many calls (a grid's tiles)
+        if capture.dims[2] == 0 and capture.dims[3] > capture.points.shape[0] - n_max + 1:
+            raise ValueError("this capture index of samples was built for a smaller n_max")
+        return capture
+    if not (isinstance(capture, (tuple, list)) and len(capture) in (2, 3)):
+        raise ValueError("capture must be (points, radius) or (points, radius, periodic)")
+    periodic = True if len(capture) == 2 else capture[2]
+    if not isinstance(periodic, (bool, np.bool_)):
+        raise ValueError(f"capture's periodic flag must be a bool, got {periodic!r}")
+    return capture_index(capture[0], capture[1], bool(periodic), n_max)
 
 
 def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None):
     gamma = _check_gamma(gamma)
-    cap, cap_r2 = _capture_args(capture)
     if isinstance(n_max, (bool, np.bool_)) or not (
         isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767
     ):
         raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
+    cap = _capture_args(capture, n_max)
     a, b = _check_points(theta1, dtheta1)
     s = _settings(settings, t_max)
     shape = a.shape
@@ -271,9 +290,9 @@ def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=Non
         import numba
 
         nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), cap, cap_r2, o_s, o_th, o_dth, o_f, nblocks)
+        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), *cap, o_s, o_th, o_dth, o_f, nblocks)
     else:
-        _count_serial(fa, fb, gamma, int(n_max), *s.args(), cap, cap_r2, o_s, o_th, o_dth, o_f)
+        _count_serial(fa, fb, gamma, int(n_max), *s.args(), *cap, o_s, o_th, o_dth, o_f)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])
@@ -298,7 +317,11 @@ def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, par
     then the orbit point at the phase it would reach after ``n_max`` steps (within ``radius``). This
     is exact for ``steps`` as long as the ball lies inside the orbit's basin (choose ``radius`` well
     inside the region where S is contracting: see ``walker.capture_radius``); ``None`` (default) is
-    the paper's plain rule.
+    the paper's plain rule. ``capture=(samples, radius, False)``: ``samples`` are consecutive points
+    of one orbit on a chaotic attractor, and an orbit within ``radius`` of one of them is counted as
+    walking (a measured approximation, not exact: :mod:`walker.capture`). A
+    :class:`walker.capture.CaptureIndex` (``walker.capture_index``) may be passed instead of the
+    tuple, to build the lookup once for many calls.
     """
     return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture)
 
@@ -343,28 +366,3 @@ def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
     out_t = np.full(n, np.nan)
     k, f = _orbit(float(th), float(dth), gamma, int(n), *s.args(), out, out_t)
     return out[: k + 1], out_t[:k], int(f)
-
-
-def capture_radius(jacobian, scale=1e-6):
-    """Radius of the early-capture ball for a stable periodic orbit (see :func:`count_steps`).
-
-    **Arguments**: ``jacobian``: the 2x2 Jacobian of S^p at an orbit point; ``scale``: the
-    distance (in (theta1, theta1')) below which S^p is taken as linear -- its quadratic remainder is
-    of order ``scale^2``, far below the contraction it must not undo.
-
-    **Returns** ``scale * (1 - rho) / kappa`` with ``rho`` the spectral radius and ``kappa`` the
-    condition number of the eigenvector matrix (the transient growth of a non-normal linear map), so
-    that an orbit entering the ball stays within ``scale`` of the orbit and converges; 0 when the
-    orbit is not stable (no capture).
-    """
-    if not (isinstance(scale, (int, float, np.integer, np.floating)) and math.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a positive finite number, got {scale!r}")
-    J = np.asarray(jacobian, dtype=float).reshape(2, 2)
-    lam, vec = np.linalg.eig(J)
-    rho = float(np.max(np.abs(lam)))
-    if not (np.isfinite(rho) and rho < 1.0):
-        return 0.0
-    kappa = float(np.linalg.cond(vec))
-    if not np.isfinite(kappa):
-        return 0.0
-    return float(scale) * (1.0 - rho) / kappa
