@@ -2,10 +2,13 @@
 
 For each gamma, on a uniform grid of the rotated figure window, compares the default integrator with
 a much tighter one (order 30, tol 1e-20, dt_scan 0.01), the time limit t_max (30 / 60 / 120), and
-early capture near the stable periodic orbit on / off. Prints the fraction of grid points whose step
+early capture on / off: near the stable periodic orbit where there is one, else near the samples of
+the attractor (``steps.capture_sample_radius``, ``attractor.n_samples`` of the pipeline's defaults,
+and 10x that radius: where it starts to go wrong). Prints the fraction of grid points whose step
 count (and basin membership) differs. Usage::
 
     python benchmarks/accuracy.py [--n 256] [--n-max 200] [--gammas 0.011 0.016 0.019]
+    python benchmarks/accuracy.py --n 1024 --gammas 0.0187 0.019 0.01903 --only-capture
 """
 
 from __future__ import annotations
@@ -35,7 +38,11 @@ def main():
     ap.add_argument("--n", type=int, default=256)
     ap.add_argument("--n-max", type=int, default=200)
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.019])
+    ap.add_argument("--only-capture", action="store_true", help="skip the integrator and t_max rows")
     args = ap.parse_args()
+    from pipeline.config import AttractorConf, StepsConf
+
+    n_samples, r_samples = AttractorConf.n_samples, StepsConf.capture_sample_radius
     th, dth = grid(args.n)
     tight = IntegratorSettings(order=30, tol=1e-20, h_max=0.5, dt_scan=0.01)
     print(f"grid {args.n}x{args.n} rotated window, n_max={args.n_max}")
@@ -43,18 +50,19 @@ def main():
         t0 = time.perf_counter()
         base = walker.count_steps(th, dth, g, args.n_max)
         t_base = time.perf_counter() - t0
-        ref = walker.count_steps(th, dth, g, args.n_max, settings=tight)
         line = [f"gamma={g}: B fraction {np.mean(base[0] == args.n_max):.4f} ({t_base:.1f} s)"]
-        line.append(
-            f"default vs tight: steps differ {rate(base[0], ref[0]):.2e}, "
-            f"B differs {rate(base[0] == args.n_max, ref[0] == args.n_max):.2e}"
-        )
-        for tm in (30.0, 120.0):
+        for tm in () if args.only_capture else (30.0, 120.0):
             r = walker.count_steps(th, dth, g, args.n_max, t_max=tm)
             line.append(
                 f"t_max {tm:g} vs 60: steps differ {rate(base[0], r[0]):.2e} "
                 f"(timeouts {np.sum(r[3] == walker.FALL_TIMEOUT)} vs "
                 f"{np.sum(base[3] == walker.FALL_TIMEOUT)})"
+            )
+        if not args.only_capture:
+            ref = walker.count_steps(th, dth, g, args.n_max, settings=tight)
+            line.append(
+                f"default vs tight: steps differ {rate(base[0], ref[0]):.2e}, "
+                f"B differs {rate(base[0] == args.n_max, ref[0] == args.n_max):.2e}"
             )
         try:
             orb = walker.periodic_orbit(g) if g < 0.0150 else None
@@ -76,7 +84,18 @@ def main():
                 f"{t_base / t_cap:.2f}x faster"
             )
         else:
-            line.append("capture: no stable periodic orbit (chaotic attractor), not applicable")
+            att = walker.attractor(g, 2000, n_samples, seed=0)
+            for r in (r_samples, 10 * r_samples):
+                t0 = time.perf_counter()
+                cap = walker.count_steps(th, dth, g, args.n_max, capture=(att.points, r, False))
+                t_cap = time.perf_counter() - t0
+                wrong = (cap[0] != base[0]) | (cap[3] != base[3])
+                line.append(
+                    f"capture at {att.points.shape[0]} samples of the attractor (period {att.period}, "
+                    f"lyapunov {att.lyapunov:.3f}), radius {r:.0e}: steps differ {wrong.mean():.2e} "
+                    f"({int(wrong.sum())} points, {int(np.sum(wrong & (cap[0] == args.n_max)))} counted "
+                    f"as walking that fell), {t_base / t_cap:.2f}x faster"
+                )
         print("\n  ".join(line), flush=True)
 
 

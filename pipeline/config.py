@@ -72,8 +72,9 @@ class GridConf:
 class StepsConf:
     n_max: int = 200
     basin_check: int = 50
-    capture: bool = True  # decide B early near a stable periodic orbit (needs the attractor stage)
-    capture_scale: float = 1e-6  # walker.capture_radius scale, in (0, 1e-3)
+    capture: bool = True  # decide B early near the attractor (needs the attractor stage)
+    capture_scale: float = 1e-6  # walker.capture_radius scale, in (0, 1e-3): stable periodic orbits
+    capture_sample_radius: float = 1e-6  # ball around the attractor's samples, in [0, 1e-3): others
 
 
 @dataclass
@@ -99,7 +100,7 @@ class DaskConf:
 @dataclass
 class AttractorConf:
     n_transient: int = 2000
-    n_samples: int = 2000
+    n_samples: int = 20000  # also steps.capture's samples at a chaotic attractor
     seed: int = 0
     max_period: int = 64
 
@@ -397,6 +398,9 @@ def _capture_checks(s) -> None:
     sc = _number("steps.capture_scale", s["capture_scale"], "a finite number in (0, 1e-3)")
     if not 0.0 < sc < 1e-3:
         _fail("steps.capture_scale", "a finite number in (0, 1e-3)", s["capture_scale"])
+    sr = _number("steps.capture_sample_radius", s["capture_sample_radius"], "a finite number in [0, 1e-3)")
+    if not 0.0 <= sr < 1e-3:
+        _fail("steps.capture_sample_radius", "a finite number in [0, 1e-3)", s["capture_sample_radius"])
 
 
 def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:

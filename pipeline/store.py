@@ -76,6 +76,7 @@ __all__ = [
     "mark_complete",
     "publish",
     "read_attrs",
+    "read_variable",
     "summary_path",
     "write_summary",
 ]
@@ -400,6 +401,16 @@ def read_attrs(path: str) -> dict | None:
         return dict(zarr.open_group(path, mode="r", zarr_format=2).attrs)
     except Exception:  # a torn or foreign directory: treated as absent-and-untrusted
         return {}
+
+
+def read_variable(path: str, name: str) -> np.ndarray | None:
+    """All values of variable ``name`` of the store at ``path`` (None where it cannot be read)."""
+    if not exists(os.path.join(path, name, ".zarray")):
+        return None
+    try:
+        return _read(_group(path)[name])
+    except Exception:  # a torn or foreign directory: treated as absent
+        return None
 
 
 def status(path: str, key: str, code: str | None = None, *, verify: bool = True) -> str:

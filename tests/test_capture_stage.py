@@ -39,6 +39,7 @@ def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
     assert "attractor" in on.attrs["inputs"] and "attractor" not in off.attrs["inputs"]
     assert on.attrs["capture"] is True and on.attrs["capture_radius"] > 0
     assert on.attrs["capture_period"] == len(on.attrs["capture_orbit_theta1"]) >= 1
+    assert on.attrs["capture_kind"] == "orbit" and off.attrs["capture_kind"] == "none"
     assert off.attrs["capture"] is False and off.attrs["capture_radius"] == 0.0
     assert on["computed"].values.all() and off["computed"].values.all()
     # the capture scale enters the key, the refinement margin only when refinement is on
@@ -47,6 +48,27 @@ def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
     assert stage_key("steps", compose(["grid=smoke", "grid.refine_margin=3"])) == stage_key(
         "steps", compose(["grid=smoke"])
     )
+
+
+def test_capture_at_a_chaotic_attractor_uses_its_samples(tmp_path):
+    # gamma 0.019: no stable periodic orbit, so the balls are around the attractor store's samples
+    gamma = ["gamma=0.019", "grid.u=[0.0,0.014]", "grid.v=[0.465,0.53]"]  # around the attractor
+    _, off = _steps(tmp_path, *gamma, "steps.capture=false")
+    _, on = _steps(tmp_path, *gamma)
+    a = on.attrs
+    assert a["capture_kind"] == "samples" and a["capture_period"] == 0 and a["capture_orbit_theta1"] == []
+    assert a["capture_radius"] == a["capture_sample_radius"] == 1e-6 and a["capture_samples"] == 20000
+    assert "not exact" in a["capture_rule"].lower()
+    b = off["in_basin"].values
+    assert 0.02 < b.mean() < 0.98
+    for name in ("steps", "fall", "in_basin"):
+        np.testing.assert_array_equal(on[name].values, off[name].values)
+    np.testing.assert_array_equal(on["theta1_end"].values[~b], off["theta1_end"].values[~b])
+    # a zero radius turns it off: the plain rule's store, bit for bit
+    _, zero = _steps(tmp_path, *gamma, "steps.capture_sample_radius=0")
+    assert zero.attrs["capture_kind"] == "none"
+    for name in ("steps", "fall", "theta1_end", "dtheta1_end"):
+        np.testing.assert_array_equal(zero[name].values, off[name].values)
 
 
 def test_refined_store_with_a_covering_margin_equals_the_full_one(tmp_path, plain):
@@ -96,6 +118,8 @@ def test_refined_store_with_an_audit(tmp_path, plain):
     [
         ("steps.capture_scale=1e-2", "steps.capture_scale"),
         ("steps.capture_scale=0", "steps.capture_scale"),
+        ("steps.capture_sample_radius=-1e-6", "steps.capture_sample_radius"),
+        ("steps.capture_sample_radius=0.01", "steps.capture_sample_radius"),
         ("grid.refine=3", "grid.refine"),  # does not divide the smoke chunk [16, 16]
         ("grid.refine=0", "grid.refine"),
         ("grid.refine_margin=-1", "grid.refine_margin"),

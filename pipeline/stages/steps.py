@@ -2,10 +2,13 @@
 
 Two options make it cheaper without changing ``steps``/``fall``/``in_basin`` where they are safe:
 
-- ``steps.capture`` (default on): early capture near the attractor stage's stable periodic orbit
-  (``walker.count_steps_serial(..., capture=(points, radius))``, radius from
-  ``walker.capture_radius(jacobian, steps.capture_scale)``); no effect when the attractor is not a
-  stable periodic orbit (radius 0). ``steps.capture=false`` is the paper's plain rule.
+- ``steps.capture`` (default on): early capture near the attractor stage's attractor
+  (:mod:`walker.capture`). At a stable periodic orbit, a ball of radius
+  ``walker.capture_radius(jacobian, steps.capture_scale)`` around each orbit point (exact for the
+  labels); at an attractor that is not one (chaotic, or of a period above ``attractor.max_period``),
+  balls of radius ``steps.capture_sample_radius`` around the stored samples (a measured
+  approximation; 0 turns it off); nothing when the attractor stage fell. ``steps.capture=false`` is
+  the paper's plain rule.
 - ``grid.refine > 1``: boundary refinement inside each tile (:mod:`pipeline.refine`);
   ``grid.refine_audit = p > 0`` adds its audit (variable ``refine_audit``, attr ``audit_rule``).
 """
@@ -22,31 +25,49 @@ CAPTURE_RULE = (
     "orbit_dtheta1) is counted as walking n_max steps; its end state is that orbit point at the phase "
     "of step n_max (walker.count_steps capture)"
 )
+SAMPLE_CAPTURE_RULE = (
+    "the attractor is not a stable periodic orbit: an orbit within capture_radius "
+    "(steps.capture_sample_radius) of one of the first capture_samples - n_max + 1 samples of the "
+    "attractor store (consecutive points of one orbit on it) is counted as walking n_max steps; its "
+    "end state is the sample as many steps further along as the orbit had left (walker.capture). Not "
+    "exact: right where the attractor's capture_radius-neighbourhood lies in B (measured against the "
+    "plain rule by benchmarks/accuracy.py)"
+)
+_NO_CAPTURE = {"kind": "none", "points": [], "radius": 0.0, "period": 0}
 
 
-def capture_spec(cfg: dict, attractor_attrs: dict | None) -> dict:
-    """Early-capture parameters from the attractor store's attrs: ``points`` ((p, 2) list),
-    ``radius`` (0 = no capture: capture off, no stable periodic orbit, or no Jacobian stored)."""
+def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
+    """Early-capture parameters from the attractor store: ``kind`` (``"orbit"``, ``"samples"`` or
+    ``"none"``), ``points`` ((p, 2) list: the periodic orbit; for samples, the stored samples
+    ``(theta1, theta1')``, ``samples``, an (n, 2) array), ``radius`` (0 = no capture), ``period``
+    (the orbit's; 0 for samples)."""
     import numpy as np
 
     import walker
 
     s = cfg["steps"]
-    if not s["capture"] or not attractor_attrs:
-        return {"points": [], "radius": 0.0, "period": 0}
+    if not s["capture"] or not attractor_attrs or bool(attractor_attrs.get("fell", True)):
+        return dict(_NO_CAPTURE)
     a = attractor_attrs
     pts = np.column_stack([a.get("orbit_theta1", []), a.get("orbit_dtheta1", [])]).reshape(-1, 2)
     jac = np.asarray(a.get("orbit_jacobian", []), dtype=float)
-    ok = bool(a.get("stable")) and not bool(a.get("fell")) and int(a.get("period", 0)) > 0
-    if not ok or jac.size != 4 or pts.shape[0] == 0:
-        return {"points": [], "radius": 0.0, "period": 0}
-    r = walker.capture_radius(jac.reshape(2, 2), float(s["capture_scale"]))
-    if not r > 0:
-        return {"points": [], "radius": 0.0, "period": 0}
-    return {"points": pts.tolist(), "radius": float(r), "period": int(pts.shape[0])}
+    if int(a.get("period", 0)) > 0:  # a periodic orbit: capture only where it is stable
+        if not bool(a.get("stable")) or jac.size != 4 or pts.shape[0] == 0:
+            return dict(_NO_CAPTURE)
+        r = walker.capture_radius(jac.reshape(2, 2), float(s["capture_scale"]))
+        if not r > 0:
+            return dict(_NO_CAPTURE)
+        return {"kind": "orbit", "points": pts.tolist(), "radius": float(r), "period": int(pts.shape[0])}
+    r = float(s["capture_sample_radius"])
+    z = np.asarray(samples if samples is not None else np.empty((0, 2)), dtype=float).reshape(-1, 2)
+    if not r > 0 or z.shape[0] <= int(s["n_max"]) or not np.all(np.isfinite(z)):
+        return dict(_NO_CAPTURE)
+    return {"kind": "samples", "points": z, "radius": r, "period": 0}
 
 
 _ATTRS_CACHE: dict[str, dict] = {}
+_SAMPLES_CACHE: dict[str, object] = {}
+_INDEX_CACHE: dict[tuple, object] = {}
 
 
 def _attractor_attrs(path: str | None) -> dict | None:
@@ -62,6 +83,45 @@ def _attractor_attrs(path: str | None) -> dict | None:
             return attrs
         _ATTRS_CACHE[path] = attrs
     return _ATTRS_CACHE[path]
+
+
+def _attractor_samples(path: str | None):
+    """The attractor store's samples, (n, 2) (None: no store), read once per process and store."""
+    import numpy as np
+
+    from .. import store
+
+    if not path:
+        return None
+    if path not in _SAMPLES_CACHE:
+        th, dth = store.read_variable(path, "theta1"), store.read_variable(path, "dtheta1")
+        if th is None or dth is None or th.shape != dth.shape:
+            return None
+        _SAMPLES_CACHE[path] = np.column_stack([th, dth])
+    return _SAMPLES_CACHE[path]
+
+
+def _capture(cfg: dict, path: str | None) -> dict:
+    """:func:`capture_spec` of the attractor store at ``path`` (samples read only when needed)."""
+    attrs = _attractor_attrs(path)
+    if not cfg["steps"]["capture"] or not attrs or int(attrs.get("period", 0)) > 0:
+        return capture_spec(cfg, attrs)
+    return capture_spec(cfg, attrs, _attractor_samples(path))
+
+
+def _capture_index(cfg: dict, path: str | None):
+    """The kernels' ``walker.CaptureIndex`` for this config's capture, built once per process."""
+    import walker
+
+    cap = _capture(cfg, path)
+    if cap["radius"] <= 0:
+        return None
+    key = (path, cap["kind"], cap["radius"], int(cfg["steps"]["n_max"]))
+    if key not in _INDEX_CACHE:
+        _INDEX_CACHE[key] = walker.capture_index(
+            cap["points"], cap["radius"], cap["kind"] == "orbit", cfg["steps"]["n_max"]
+        )
+    return _INDEX_CACHE[key]
 
 
 def _capture_inputs(cfg: dict) -> dict:
@@ -106,12 +166,13 @@ def template(cfg: dict) -> Tiling:
             {"units": units, "long_name": long_name, **extra},
         )
 
-    cap = {"points": [], "radius": 0.0, "period": 0}
+    cap = dict(_NO_CAPTURE)
     if s["capture"]:
         from ..run import stage_path  # the runner has made the attractor store before this template
 
-        cap = capture_spec(cfg, _attractor_attrs(stage_path("attractor", cfg)))
-    pts = cap["points"]
+        cap = _capture(cfg, stage_path("attractor", cfg))
+    pts = cap["points"] if cap["kind"] == "orbit" else []
+    rule = {"orbit": CAPTURE_RULE, "samples": SAMPLE_CAPTURE_RULE}.get(cap["kind"], "no capture (plain rule)")
     ds = xr.Dataset(
         {
             "steps": var("int16", "1", "steps taken before falling, capped at n_max"),
@@ -139,11 +200,14 @@ def template(cfg: dict) -> Tiling:
             "t_max": cfg["integrator"]["t_max"],
             "capture": bool(s["capture"]),
             "capture_scale": float(s["capture_scale"]),
+            "capture_sample_radius": float(s["capture_sample_radius"]),
+            "capture_kind": cap["kind"],
             "capture_radius": cap["radius"],
             "capture_period": cap["period"],
+            "capture_samples": len(cap["points"]) if cap["kind"] == "samples" else 0,
             "capture_orbit_theta1": [p[0] for p in pts],
             "capture_orbit_dtheta1": [p[1] for p in pts],
-            "capture_rule": CAPTURE_RULE if cap["radius"] > 0 else "no capture (plain rule)",
+            "capture_rule": rule,
             "refine": int(g["refine"]),
             "refine_margin": int(g["refine_margin"]) if g["refine"] > 1 else 0,
             "refine_rule": REFINE_RULE if g["refine"] > 1 else "off: every point computed",
@@ -167,8 +231,7 @@ def _kernel(cfg: dict, inputs: dict):
     import walker
 
     n_max = cfg["steps"]["n_max"]
-    cap = capture_spec(cfg, _attractor_attrs(inputs.get("attractor")))
-    capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None
+    capture = _capture_index(cfg, inputs.get("attractor"))
     settings = grids.settings(cfg["integrator"])
 
     def kernel(th, dth):
