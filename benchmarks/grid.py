@@ -88,19 +88,16 @@ def pipeline_run(size, n_max, chunk, root, threads=0):
     return wall, res.seconds, res.path, cfg
 
 
-def walker_run(cfg, path):
+def walker_run(cfg):
     """Wall time of walker.count_steps alone (numba threads) on the same grid points, with the same
-    early capture as the pipeline's store (read from its attrs; none when steps.capture is off)."""
-    import xarray as xr
-
+    early capture as the pipeline's store (the steps stage's own index, from the attractor store;
+    none when steps.capture is off)."""
     import walker
     from pipeline import grids
+    from pipeline.run import stage_path
+    from pipeline.stages.steps import _capture_index
 
-    attrs = xr.open_zarr(path).attrs
-    capture = None
-    if attrs.get("capture_radius", 0) > 0:
-        pts = np.column_stack([attrs["capture_orbit_theta1"], attrs["capture_orbit_dtheta1"]])
-        capture = (pts, attrs["capture_radius"])
+    capture = _capture_index(cfg, stage_path("attractor", cfg) if cfg["steps"]["capture"] else None)
     th, dth = grids.points(cfg["grid"])
     t0 = time.perf_counter()
     out = walker.count_steps(
@@ -121,7 +118,7 @@ def measure(size, n_max, chunk, repeats=1, threads=0) -> str:
         try:
             with PeakRSS() as mem:
                 wall_p, wall_s, path, cfg = pipeline_run(size, n_max, chunk, root, threads)
-            wall_w, out = walker_run(cfg, path)
+            wall_w, out = walker_run(cfg)
             same = np.array_equal(xr.open_zarr(path)["steps"].values, out[0])
         finally:
             shutil.rmtree(root, ignore_errors=True)

@@ -119,13 +119,12 @@ def boundary_bound(cfg, full) -> float:
     import walker
     from pipeline import grids
     from pipeline.refine import unresolved_pairs
-    from pipeline.stages.steps import _attractor_attrs, capture_spec
+    from pipeline.stages.steps import _capture_index
 
     lab = full["steps"].values.astype(np.int64) * 256 + full["fall"].values
     edge = unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
-    cap = capture_spec(cfg, _attractor_attrs(_attractor_path(cfg)))
-    capture = (cap["points"], cap["radius"]) if cap["radius"] > 0 else None
+    capture = _capture_index(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
     settings = grids.settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
 
