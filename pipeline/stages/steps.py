@@ -37,10 +37,13 @@ _NO_CAPTURE = {"kind": "none", "points": [], "radius": 0.0, "period": 0}
 
 
 def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
-    """Early-capture parameters from the attractor store: ``kind`` (``"orbit"``, ``"samples"`` or
-    ``"none"``), ``points`` ((p, 2) list: the periodic orbit; for samples, the stored samples
-    ``(theta1, theta1')``, ``samples``, an (n, 2) array), ``radius`` (0 = no capture), ``period``
-    (the orbit's; 0 for samples)."""
+    """Early-capture parameters from the attractor store's attrs and, for an attractor that is not
+    periodic, its ``samples`` ((n, 2) array of ``(theta1, theta1')``, consecutive along one orbit).
+
+    **Returns** a dict: ``kind`` (``"orbit"``: a stable periodic orbit; ``"samples"``; ``"none"``:
+    capture off, the attractor stage fell, an unstable orbit, no samples or a zero radius),
+    ``points`` (the orbit's points as a (p, 2) list, or the samples array), ``radius`` (rad, in
+    (theta1, theta1'); 0 = no capture), ``period`` (the orbit's; 0 otherwise)."""
     import numpy as np
 
     import walker
@@ -97,7 +100,11 @@ def _attractor_samples(path: str | None):
         th, dth = store.read_variable(path, "theta1"), store.read_variable(path, "dtheta1")
         if th is None or dth is None or th.shape != dth.shape:
             return None
-        _SAMPLES_CACHE[path] = np.column_stack([th, dth])
+        z = np.column_stack([th, dth])
+        attrs = _attractor_attrs(path)
+        if not attrs or attrs.get("complete") is not True:  # as _attractor_attrs: complete stores only
+            return z
+        _SAMPLES_CACHE[path] = z
     return _SAMPLES_CACHE[path]
 
 
