@@ -73,6 +73,48 @@ def test_orbit_capture_agrees_with_the_plain_rule():
     np.testing.assert_allclose(cap[1][b], plain[1][b], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("gamma, period", [(0.011, 1), (0.0178, 4)])
+def test_orbit_regions_are_mapped_into_themselves(gamma, period):
+    # an independent check of what orbit_regions measured on 32 directions: 256 points on each
+    # region's boundary come back strictly inside after one period
+    a = walker.attractor(gamma, 2000, 400, seed=0)
+    assert a.period == period and a.orbit.stable
+    reg = walker.orbit_regions(gamma, a.orbit.points, period)
+    assert np.all(reg.radii > 0) and np.all(reg.rates < 1) and 0 < reg.horizon < 200
+    t = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    for z, W, s in zip(a.orbit.points, reg.bases, reg.radii, strict=True):
+        V = np.linalg.inv(W)
+        x = z + (s * np.column_stack([np.cos(t), np.sin(t)])) @ V.T
+        end, _, fell = walker.iterate_map(x, gamma, period)
+        assert not fell.any()
+        u = (end - z) @ W.T
+        assert np.max(np.linalg.norm(u, axis=1)) < s
+    # far larger than the round ball of capture_radius
+    assert np.min(reg.radii) > 100 * walker.capture_radius(a.orbit.jacobian, 1e-6)
+
+
+@pytest.mark.parametrize("gamma", [0.011, 0.0178])
+def test_region_capture_agrees_with_the_plain_rule(gamma):
+    a = walker.attractor(gamma, 2000, 400, seed=0)
+    reg = walker.orbit_regions(gamma, a.orbit.points, a.period)
+    index = walker.capture_index(a.orbit.points, 0.0, True, 200, regions=reg)
+    z = a.orbit.points[0]
+    th, dth = _box(z - 0.03, z + 0.03, 30)
+    plain = walker.count_steps(th, dth, gamma, 200)
+    cap = walker.count_steps(th, dth, gamma, 200, capture=index)
+    b = plain[0] == 200
+    assert 0.02 < b.mean() < 0.98
+    np.testing.assert_array_equal(cap[0], plain[0])
+    np.testing.assert_array_equal(cap[3], plain[3])
+    np.testing.assert_array_equal(cap[1][~b], plain[1][~b])
+    np.testing.assert_allclose(cap[1][b], plain[1][b], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(cap[2][b], plain[2][b], rtol=0, atol=1e-12)
+    # and it did capture: those end states are orbit points exactly
+    orbit = {tuple(p) for p in a.orbit.points}
+    hits = sum((x, y) in orbit for x, y in zip(cap[1][b], cap[2][b], strict=True))
+    assert hits > 0.5 * b.sum()
+
+
 @pytest.fixture(scope="module")
 def chaotic():
     a = walker.attractor(0.019, 2000, 20000, seed=0)

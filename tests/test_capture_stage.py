@@ -40,6 +40,8 @@ def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
     assert on.attrs["capture"] is True and on.attrs["capture_radius"] > 0
     assert on.attrs["capture_period"] == len(on.attrs["capture_orbit_theta1"]) >= 1
     assert on.attrs["capture_kind"] == "orbit" and off.attrs["capture_kind"] == "none"
+    assert on.attrs["capture_region"] == "ellipse" and 0 < on.attrs["capture_horizon"] < 200
+    assert len(on.attrs["capture_region_bases"]) == 4 * len(on.attrs["capture_region_radii"]) >= 4
     assert off.attrs["capture"] is False and off.attrs["capture_radius"] == 0.0
     assert on["computed"].values.all() and off["computed"].values.all()
     # the capture scale enters the key, the refinement margin only when refinement is on
@@ -48,6 +50,15 @@ def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
     assert stage_key("steps", compose(["grid=smoke", "grid.refine_margin=3"])) == stage_key(
         "steps", compose(["grid=smoke"])
     )
+
+
+def test_the_ball_region_agrees_too(tmp_path, plain):
+    _, off = plain
+    _, ball = _steps(tmp_path, "steps.capture_region=ball")
+    assert ball.attrs["capture_region"] == "ball" and ball.attrs["capture_region_radii"] == []
+    assert ball.attrs["capture_horizon"] == 0 and ball.attrs["capture_radius"] > 0
+    for name in ("steps", "fall", "in_basin"):
+        np.testing.assert_array_equal(ball[name].values, off[name].values)
 
 
 def test_capture_at_a_chaotic_attractor_uses_its_samples(tmp_path):
@@ -119,6 +130,7 @@ def test_refined_store_with_an_audit(tmp_path, plain):
         ("steps.capture_scale=1e-2", "steps.capture_scale"),
         ("steps.capture_scale=0", "steps.capture_scale"),
         ("steps.capture_sample_radius=-1e-6", "steps.capture_sample_radius"),
+        ("steps.capture_region=disk", "steps.capture_region"),
         ("steps.capture_sample_radius=0.01", "steps.capture_sample_radius"),
         ("grid.refine=3", "grid.refine"),  # does not divide the smoke chunk [16, 16]
         ("grid.refine=0", "grid.refine"),

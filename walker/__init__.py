@@ -27,6 +27,7 @@ from .bifurcation import (
     walker_step,
 )
 from .capture import CaptureIndex, capture_index, capture_radius
+from .capture_regions import OrbitRegions, orbit_regions
 from .integrate import (
     FALL_BACKWARD,
     FALL_CAUSES,
@@ -92,6 +93,8 @@ __all__ = [
     "capture_radius",
     "capture_index",
     "CaptureIndex",
+    "orbit_regions",
+    "OrbitRegions",
     "count_steps",
     "count_steps_serial",
     "energy_excess",

@@ -17,8 +17,15 @@ distance in ``(theta1, theta1')``, rad and rad per sqrt(l/g)):
   at the right number of steps from the one met, not the orbit's own end (after a chaotic transient
   no finite precision gives that: errors grow like exp(lyapunov x steps)).
 
-The balls are found through a uniform grid of cells (side ``h >= 2 r``) over the points' bounding
-box, points sorted by cell (CSR): a query reads the at most four cells the ball can touch.
+A region may also be an ellipse ``|W_k (x - z_k)| < r_k`` per point (``regions=``, from
+:func:`walker.capture_regions.orbit_regions`: a stable orbit's measured regions of contraction, far
+larger than the round ball); a ball is ``W_k = I``. With ellipses, an orbit captured with fewer than
+``horizon`` strides left is integrated on instead, so that the end state given stays within 1e-12
+of the plain rule's.
+
+The regions are found through a uniform grid of cells (side ``h >= 2 R``, ``R`` the largest
+Euclidean reach of a region) over the points' bounding box, points sorted by cell (CSR): a query
+reads the at most four cells a region can touch.
 """
 
 from __future__ import annotations
@@ -35,28 +42,47 @@ _MAX_CELLS = 1 << 18  # cells per index: 2 MiB of int64 starts at most
 
 
 class CaptureIndex(NamedTuple):
-    """The arrays the kernels read: ``points`` (n, 2); ``geom`` = [x0, y0, h, r^2] (float64);
-    ``dims`` = [nx, ny, period, n_lookup] (int64; ``period = 0``: samples); ``start`` (nx ny + 1)
-    and ``order`` (n_lookup): the looked-up points of cell ``c`` are ``order[start[c]:start[c+1]]``."""
+    """The arrays the kernels read: ``points`` (n, 2); ``geom`` = [x0, y0, h, R] (float64; ``R``:
+    the largest Euclidean reach of a region); ``dims`` = [nx, ny, period, n_lookup, horizon] (int64;
+    ``period = 0``: samples); ``start`` (nx ny + 1) and ``order`` (n_lookup): the looked-up points of
+    cell ``c`` are ``order[start[c]:start[c+1]]``; ``bases`` (n, 2, 2) and ``r2`` (n,): point
+    ``k``'s region is ``|bases[k] (x - points[k])|^2 < r2[k]``."""
 
     points: np.ndarray
     geom: np.ndarray
     dims: np.ndarray
     start: np.ndarray
     order: np.ndarray
+    bases: np.ndarray
+    r2: np.ndarray
 
 
-def capture_index(points, radius, periodic=True, n_max=1) -> CaptureIndex:
+def capture_index(points, radius, periodic=True, n_max=1, *, regions=None) -> CaptureIndex:
     """A :class:`CaptureIndex` of ``points`` ((p, 2): a stable periodic orbit when ``periodic``,
     else consecutive samples of one orbit on the attractor) with ball ``radius`` (>= 0; 0 or no
-    points: nothing is ever captured). ``n_max``: the step cap the index will be used with (samples:
-    only the first ``n - n_max + 1`` are looked up). Raises ``ValueError`` for non-finite points or
-    a negative or non-finite radius."""
+    points: nothing is ever captured), or, for an orbit, the ellipses of ``regions`` (a
+    :class:`walker.capture_regions.OrbitRegions`; ``radius`` is then ignored). ``n_max``: the step
+    cap the index will be used with (samples: only the first ``n - n_max + 1`` are looked up).
+    Raises ``ValueError`` for non-finite points or a negative or non-finite radius."""
     pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
     r = float(radius)
     if not (np.all(np.isfinite(pts)) and math.isfinite(r) and r >= 0.0):
         raise ValueError("capture must be (finite points of shape (p, 2), radius >= 0)")
     n_look = pts.shape[0] if periodic else max(pts.shape[0] - int(n_max) + 1, 0)
+    horizon = 0
+    if regions is not None:
+        if not periodic or len(regions.radii) != pts.shape[0]:
+            raise ValueError("regions are a periodic orbit's, one per point")
+        bases = np.ascontiguousarray(regions.bases, dtype=float)
+        rad = np.asarray(regions.radii, dtype=float)
+        reach = rad * np.array(
+            [np.linalg.norm(np.linalg.inv(b), 2) if s > 0 else 0.0 for b, s in zip(bases, rad, strict=True)]
+        )
+        r, horizon = float(np.max(reach, initial=0.0)), int(regions.horizon)
+        r2 = rad * rad
+    else:
+        bases = np.ascontiguousarray(np.broadcast_to(np.eye(2), (pts.shape[0], 2, 2)))
+        r2 = np.full(pts.shape[0], r * r)
     if r == 0.0 or n_look == 0:
         return NO_CAPTURE
     look = pts[:n_look]
@@ -74,32 +100,36 @@ def capture_index(points, radius, periodic=True, n_max=1) -> CaptureIndex:
     period = pts.shape[0] if periodic else 0
     return CaptureIndex(
         pts,
-        np.array([lo[0], lo[1], h, r * r]),
-        np.array([nx, ny, period, n_look], dtype=np.int64),
+        np.array([lo[0], lo[1], h, r]),
+        np.array([nx, ny, period, n_look, horizon], dtype=np.int64),
         start,
         order,
+        bases,
+        r2,
     )
 
 
 NO_CAPTURE = CaptureIndex(
     np.zeros((0, 2)),
     np.array([0.0, 0.0, 1.0, 0.0]),
-    np.array([0, 0, 0, 0], dtype=np.int64),
+    np.array([0, 0, 0, 0, 0], dtype=np.int64),
     np.zeros(1, dtype=np.int64),
     np.zeros(0, dtype=np.int64),
+    np.zeros((0, 2, 2)),
+    np.zeros(0),
 )
 
 
 @njit(cache=True, nogil=True)
-def captured(th, dth, steps, n_max, points, geom, dims, start, order):
+def captured(th, dth, steps, n_max, points, geom, dims, start, order, bases, r2):
     """Index of the point whose end state an orbit at ``(th, dth)`` after ``steps`` steps is given
-    (see the module docstring), or -1 when it is in no ball."""
+    (see the module docstring), or -1 when it is in no region (or, with ellipses, has fewer than
+    ``horizon`` strides left)."""
     n_look = dims[3]
-    if n_look == 0:
+    if n_look == 0 or n_max - steps < dims[4]:
         return -1
-    x0, y0, h, r2 = geom[0], geom[1], geom[2], geom[3]
+    x0, y0, h, r = geom[0], geom[1], geom[2], geom[3]
     nx, ny, period = dims[0], dims[1], dims[2]
-    r = math.sqrt(r2)
     fa, fb = (th - r - x0) / h, (th + r - x0) / h
     ga, gb = (dth - r - y0) / h, (dth + r - y0) / h
     if not (fb >= 0.0 and fa <= nx and gb >= 0.0 and ga <= ny):  # also keeps the casts in range
@@ -113,7 +143,9 @@ def captured(th, dth, steps, n_max, points, geom, dims, start, order):
                 k = order[q]
                 d0 = th - points[k, 0]
                 d1 = dth - points[k, 1]
-                if d0 * d0 + d1 * d1 < r2:
+                u0 = bases[k, 0, 0] * d0 + bases[k, 0, 1] * d1
+                u1 = bases[k, 1, 0] * d0 + bases[k, 1, 1] * d1
+                if u0 * u0 + u1 * u1 < r2[k]:
                     if period > 0:
                         return (k + n_max - steps) % period
                     return k + n_max - steps

@@ -184,8 +184,8 @@ def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
 
 
 @njit(cache=True, nogil=True)
-def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co):
-    # cp, cg, cd, cs, co: a walker.capture.CaptureIndex; an orbit that enters one of its balls is
+def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr):
+    # cp, cg, cd, cs, co, cb, cr: a walker.capture.CaptureIndex; an orbit that enters one of its balls is
     # counted as walking n_max steps, its end state being the point the index gives.
     steps = 0
     cause = FALL_NONE
@@ -197,7 +197,7 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp,
         th = a
         dth = b
         steps += 1
-        k = captured(th, dth, steps, n_max, cp, cg, cd, cs, co)
+        k = captured(th, dth, steps, n_max, cp, cg, cd, cs, co, cb, cr)
         if k >= 0:
             return n_max, cp[k, 0], cp[k, 1], FALL_NONE
     return steps, th, dth, cause
@@ -205,12 +205,31 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp,
 
 @njit(cache=True, nogil=True)
 def _count_serial(
-    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cp, cg, cd, cs, co, o_s, o_th, o_dth, o_f
+    th,
+    dth,
+    gamma,
+    n_max,
+    order,
+    tol,
+    h_max,
+    t_max,
+    dt_scan,
+    cp,
+    cg,
+    cd,
+    cs,
+    co,
+    cb,
+    cr,
+    o_s,
+    o_th,
+    o_dth,
+    o_f,
 ):
     ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
         s, a, b, f = _count_one(
-            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co
+            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr
         )
         o_s[i] = s
         o_th[i] = a
@@ -234,6 +253,8 @@ def _count_parallel(
     cd,
     cs,
     co,
+    cb,
+    cr,
     o_s,
     o_th,
     o_dth,
@@ -247,7 +268,7 @@ def _count_parallel(
         ws = np.zeros((WS_ROWS, WS_COLS))
         for i in range(blk, n, nblocks):
             s, a, b, f = _count_one(
-                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co
+                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr
             )
             o_s[i] = s
             o_th[i] = a
