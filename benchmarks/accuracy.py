@@ -2,13 +2,15 @@
 
 For each gamma, on a uniform grid of the rotated figure window, compares the default integrator with
 a much tighter one (order 30, tol 1e-20, dt_scan 0.01), the time limit t_max (30 / 60 / 120), and
-early capture on / off: near the stable periodic orbit where there is one, else near the samples of
+early capture on / off: near the stable periodic orbit where there is one (the round ball of
+``steps.capture_region=ball`` and the measured ellipses of the default ``ellipse``), else near the samples of
 the attractor (``steps.capture_sample_radius``, ``attractor.n_samples`` of the pipeline's defaults,
 and 10x that radius: where it starts to go wrong). Prints the fraction of grid points whose step
 count (and basin membership) differs. Usage::
 
     python benchmarks/accuracy.py [--n 256] [--n-max 200] [--gammas 0.011 0.016 0.019]
     python benchmarks/accuracy.py --n 1024 --gammas 0.0187 0.019 0.01903 --only-capture
+    python benchmarks/accuracy.py --n 1024 --gammas 0.011 0.016 0.0178 --only-capture
 """
 
 from __future__ import annotations
@@ -72,17 +74,29 @@ def main():
         if att.orbit is not None and att.orbit.stable:
             orb = att.orbit
         if orb is not None and orb.stable:
-            rad = walker.capture_radius(orb.jacobian)
-            t0 = time.perf_counter()
-            cap = walker.count_steps(th, dth, g, args.n_max, capture=(orb.points, rad))
-            t_cap = time.perf_counter() - t0
             m = base[0] == args.n_max
-            line.append(
-                f"capture (period {orb.period}, radius {rad:.2e}): steps differ "
-                f"{rate(base[0], cap[0]):.2e}, end state max diff "
-                f"{np.max(np.abs(base[1][m] - cap[1][m])) if m.any() else 0:.1e}, "
-                f"{t_base / t_cap:.2f}x faster"
-            )
+            regions = walker.orbit_regions(g, orb.points, orb.period)
+            for name, cap_arg in (
+                (
+                    f"ball radius {walker.capture_radius(orb.jacobian):.2e}",
+                    (orb.points, walker.capture_radius(orb.jacobian)),
+                ),
+                (
+                    f"ellipses (steps.capture_region=ellipse) radii {np.min(regions.radii):.1e}-"
+                    f"{np.max(regions.radii):.1e}, horizon {regions.horizon}",
+                    walker.capture_index(orb.points, 0.0, True, args.n_max, regions=regions),
+                ),
+            ):
+                t0 = time.perf_counter()
+                cap = walker.count_steps(th, dth, g, args.n_max, capture=cap_arg)
+                t_cap = time.perf_counter() - t0
+                wrong = (cap[0] != base[0]) | (cap[3] != base[3])
+                line.append(
+                    f"capture (period {orb.period}, {name}): steps differ {wrong.mean():.2e} "
+                    f"({int(wrong.sum())} points), end state max diff "
+                    f"{np.max(np.abs(base[1][m] - cap[1][m])) if m.any() else 0:.1e}, "
+                    f"{t_base / t_cap:.2f}x faster"
+                )
         else:
             att = walker.attractor(g, 2000, n_samples, seed=0)
             for r in (r_samples, 10 * r_samples):

@@ -73,7 +73,8 @@ class StepsConf:
     n_max: int = 200
     basin_check: int = 50
     capture: bool = True  # decide B early near the attractor (needs the attractor stage)
-    capture_scale: float = 1e-6  # walker.capture_radius scale, in (0, 1e-3): stable periodic orbits
+    capture_region: str = "ellipse"  # stable periodic orbit: measured ellipses, or the ball (scale)
+    capture_scale: float = 1e-6  # walker.capture_radius scale, in (0, 1e-3): the ball's
     capture_sample_radius: float = 1e-6  # ball around the attractor's samples, in [0, 1e-3): others
 
 
@@ -392,9 +393,14 @@ def _refine_checks(g) -> None:
         _fail("grid.refine", f"an integer in [1, 64] dividing grid.chunk {[crow, ccol]}", r)
 
 
+CAPTURE_REGIONS = ("ellipse", "ball")
+
+
 def _capture_checks(s) -> None:
     if not isinstance(s["capture"], bool):
         _fail("steps.capture", "true | false", s["capture"])
+    if s["capture_region"] not in CAPTURE_REGIONS:
+        _fail("steps.capture_region", " | ".join(CAPTURE_REGIONS), s["capture_region"])
     sc = _number("steps.capture_scale", s["capture_scale"], "a finite number in (0, 1e-3)")
     if not 0.0 < sc < 1e-3:
         _fail("steps.capture_scale", "a finite number in (0, 1e-3)", s["capture_scale"])

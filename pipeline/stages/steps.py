@@ -3,12 +3,13 @@
 Two options make it cheaper without changing ``steps``/``fall``/``in_basin`` where they are safe:
 
 - ``steps.capture`` (default on): early capture near the attractor stage's attractor
-  (:mod:`walker.capture`). At a stable periodic orbit, a ball of radius
-  ``walker.capture_radius(jacobian, steps.capture_scale)`` around each orbit point (exact for the
-  labels); at an attractor that is not one (chaotic, or of a period above ``attractor.max_period``),
-  balls of radius ``steps.capture_sample_radius`` around the stored samples (a measured
-  approximation; 0 turns it off); nothing when the attractor stage fell. ``steps.capture=false`` is
-  the paper's plain rule.
+  (:mod:`walker.capture`). At a stable periodic orbit, the measured regions of contraction of
+  ``walker.orbit_regions`` (``steps.capture_region=ellipse``, the default) or a ball of radius
+  ``walker.capture_radius(jacobian, steps.capture_scale)`` (``ball``) around each orbit point
+  (both identical to the plain rule wherever measured); at an attractor that is not one (chaotic,
+  or of a period above ``attractor.max_period``), balls of radius ``steps.capture_sample_radius``
+  around the stored samples (a measured approximation; 0 turns it off); nothing when the attractor
+  stage fell. ``steps.capture=false`` is the paper's plain rule.
 - ``grid.refine > 1``: boundary refinement inside each tile (:mod:`pipeline.refine`);
   ``grid.refine_audit = p > 0`` adds its audit (variable ``refine_audit``, attr ``audit_rule``).
 """
@@ -24,6 +25,13 @@ CAPTURE_RULE = (
     "an orbit within capture_radius of a point of the stable periodic orbit (orbit_theta1, "
     "orbit_dtheta1) is counted as walking n_max steps; its end state is that orbit point at the phase "
     "of step n_max (walker.count_steps capture)"
+)
+ELLIPSE_CAPTURE_RULE = (
+    "an orbit inside the capture region of a point k of the stable periodic orbit (orbit_theta1, "
+    "orbit_dtheta1), |W_k (x - z_k)| < capture_region_radii[k] with W_k = capture_region_bases[k] "
+    "(2x2, row-major; walker.orbit_regions: S^period maps it into itself, its quadratic remainder "
+    "measured), with at least capture_horizon steps left, is counted as walking n_max steps; its end "
+    "state is that orbit point at the phase of step n_max (within 1e-12)"
 )
 SAMPLE_CAPTURE_RULE = (
     "the attractor is not a stable periodic orbit: an orbit within capture_radius "
@@ -43,7 +51,9 @@ def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
     **Returns** a dict: ``kind`` (``"orbit"``: a stable periodic orbit; ``"samples"``; ``"none"``:
     capture off, the attractor stage fell, an unstable orbit, no samples or a zero radius),
     ``points`` (the orbit's points as a (p, 2) list, or the samples array), ``radius`` (rad, in
-    (theta1, theta1'); 0 = no capture), ``period`` (the orbit's; 0 otherwise)."""
+    (theta1, theta1'): the ball's, or the largest Euclidean reach of the ellipses; 0 = no capture),
+    ``period`` (the orbit's; 0 otherwise), and with ``steps.capture_region=ellipse`` ``regions``
+    (``walker.OrbitRegions``)."""
     import numpy as np
 
     import walker
@@ -57,6 +67,20 @@ def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
     if int(a.get("period", 0)) > 0:  # a periodic orbit: capture only where it is stable
         if not bool(a.get("stable")) or jac.size != 4 or pts.shape[0] == 0:
             return dict(_NO_CAPTURE)
+        if s["capture_region"] == "ellipse":
+            reg = walker.orbit_regions(
+                cfg["gamma"], pts, pts.shape[0], settings=grids.settings(cfg["integrator"])
+            )
+            reach = walker.capture_index(pts, 0.0, True, s["n_max"], regions=reg).geom[3]
+            if not reach > 0:
+                return dict(_NO_CAPTURE)
+            return {
+                "kind": "orbit",
+                "points": pts.tolist(),
+                "radius": float(reach),
+                "period": int(pts.shape[0]),
+                "regions": reg,
+            }
         r = walker.capture_radius(jac.reshape(2, 2), float(s["capture_scale"]))
         if not r > 0:
             return dict(_NO_CAPTURE)
@@ -108,12 +132,23 @@ def _attractor_samples(path: str | None):
     return _SAMPLES_CACHE[path]
 
 
+_SPEC_CACHE: dict[tuple, dict] = {}
+
+
 def _capture(cfg: dict, path: str | None) -> dict:
-    """:func:`capture_spec` of the attractor store at ``path`` (samples read only when needed)."""
+    """:func:`capture_spec` of the attractor store at ``path`` (samples read only when needed), once
+    per process, complete store and config."""
     attrs = _attractor_attrs(path)
-    if not cfg["steps"]["capture"] or not attrs or int(attrs.get("period", 0)) > 0:
+    if not cfg["steps"]["capture"] or not attrs:
         return capture_spec(cfg, attrs)
-    return capture_spec(cfg, attrs, _attractor_samples(path))
+    key = (path, json.dumps([cfg["gamma"], cfg["steps"], cfg["integrator"]], sort_keys=True, default=str))
+    if key in _SPEC_CACHE:
+        return _SPEC_CACHE[key]
+    samples = None if int(attrs.get("period", 0)) > 0 else _attractor_samples(path)
+    spec = capture_spec(cfg, attrs, samples)
+    if attrs.get("complete") is True:
+        _SPEC_CACHE[key] = spec
+    return spec
 
 
 def _capture_index(cfg: dict, path: str | None):
@@ -123,10 +158,14 @@ def _capture_index(cfg: dict, path: str | None):
     cap = _capture(cfg, path)
     if cap["radius"] <= 0:
         return None
-    key = (path, cap["kind"], cap["radius"], int(cfg["steps"]["n_max"]))
+    key = (path, cap["kind"], cap["radius"], int(cfg["steps"]["n_max"]), "regions" in cap)
     if key not in _INDEX_CACHE:
         _INDEX_CACHE[key] = walker.capture_index(
-            cap["points"], cap["radius"], cap["kind"] == "orbit", cfg["steps"]["n_max"]
+            cap["points"],
+            cap["radius"],
+            cap["kind"] == "orbit",
+            cfg["steps"]["n_max"],
+            regions=cap.get("regions"),
         )
     return _INDEX_CACHE[key]
 
@@ -179,7 +218,10 @@ def template(cfg: dict) -> Tiling:
 
         cap = _capture(cfg, stage_path("attractor", cfg))
     pts = cap["points"] if cap["kind"] == "orbit" else []
-    rule = {"orbit": CAPTURE_RULE, "samples": SAMPLE_CAPTURE_RULE}.get(cap["kind"], "no capture (plain rule)")
+    reg = cap.get("regions")
+    rule = {"orbit": ELLIPSE_CAPTURE_RULE if reg else CAPTURE_RULE, "samples": SAMPLE_CAPTURE_RULE}.get(
+        cap["kind"], "no capture (plain rule)"
+    )
     ds = xr.Dataset(
         {
             "steps": var("int16", "1", "steps taken before falling, capped at n_max"),
@@ -209,6 +251,10 @@ def template(cfg: dict) -> Tiling:
             "capture_scale": float(s["capture_scale"]),
             "capture_sample_radius": float(s["capture_sample_radius"]),
             "capture_kind": cap["kind"],
+            "capture_region": s["capture_region"] if cap["kind"] == "orbit" else "",
+            "capture_region_radii": [float(x) for x in reg.radii] if reg else [],
+            "capture_region_bases": [float(x) for x in reg.bases.ravel()] if reg else [],
+            "capture_horizon": int(reg.horizon) if reg else 0,
             "capture_radius": cap["radius"],
             "capture_period": cap["period"],
             "capture_samples": len(cap["points"]) if cap["kind"] == "samples" else 0,
