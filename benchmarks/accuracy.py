@@ -35,6 +35,14 @@ def rate(a, b):
     return float(np.mean(a != b))
 
 
+def _captured(th, dth, g, n_max, capture, base):
+    """count_steps with ``capture``: its result, where its label differs from ``base``, seconds."""
+    t0 = time.perf_counter()
+    cap = walker.count_steps(th, dth, g, n_max, capture=capture)
+    t_cap = time.perf_counter() - t0
+    return cap, (cap[0] != base[0]) | (cap[3] != base[3]), t_cap
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=256)
@@ -87,10 +95,7 @@ def main():
                     walker.capture_index(orb.points, 0.0, True, args.n_max, regions=regions),
                 ),
             ):
-                t0 = time.perf_counter()
-                cap = walker.count_steps(th, dth, g, args.n_max, capture=cap_arg)
-                t_cap = time.perf_counter() - t0
-                wrong = (cap[0] != base[0]) | (cap[3] != base[3])
+                cap, wrong, t_cap = _captured(th, dth, g, args.n_max, cap_arg, base)
                 line.append(
                     f"capture (period {orb.period}, {name}): steps differ {wrong.mean():.2e} "
                     f"({int(wrong.sum())} points), end state max diff "
@@ -100,10 +105,7 @@ def main():
         else:
             att = walker.attractor(g, 2000, n_samples, seed=0)
             for r in (r_samples, 10 * r_samples):
-                t0 = time.perf_counter()
-                cap = walker.count_steps(th, dth, g, args.n_max, capture=(att.points, r, False))
-                t_cap = time.perf_counter() - t0
-                wrong = (cap[0] != base[0]) | (cap[3] != base[3])
+                cap, wrong, t_cap = _captured(th, dth, g, args.n_max, (att.points, r, False), base)
                 line.append(
                     f"capture at {att.points.shape[0]} samples of the attractor (period {att.period}, "
                     f"lyapunov {att.lyapunov:.3f}), radius {r:.0e}: steps differ {wrong.mean():.2e} "

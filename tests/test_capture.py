@@ -57,20 +57,27 @@ def _box(lo, hi, n):
     return th.ravel(), dth.ravel()
 
 
+def _agrees_with_plain(th, dth, gamma, capture, atol):
+    """Labels of ``capture`` equal to the plain rule's, end states of B within ``atol`` (exact
+    elsewhere); returns (plain, captured, B mask)."""
+    plain = walker.count_steps(th, dth, gamma, 200)
+    cap = walker.count_steps(th, dth, gamma, 200, capture=capture)
+    b = plain[0] == 200
+    assert 0.02 < b.mean() < 0.98
+    np.testing.assert_array_equal(cap[0], plain[0])
+    np.testing.assert_array_equal(cap[3], plain[3])
+    np.testing.assert_array_equal(cap[1][~b], plain[1][~b])
+    np.testing.assert_allclose(cap[1][b], plain[1][b], rtol=0, atol=atol)
+    np.testing.assert_allclose(cap[2][b], plain[2][b], rtol=0, atol=atol)
+    return plain, cap, b
+
+
 def test_orbit_capture_agrees_with_the_plain_rule():
     a = walker.attractor(0.011, 300, 300, seed=0)
     assert a.period == 1 and a.orbit.stable
     r = walker.capture_radius(a.orbit.jacobian, 1e-6)
     z = a.orbit.points[0]
-    th, dth = _box(z - 0.05, z + 0.05, 30)
-    plain = walker.count_steps(th, dth, 0.011, 200)
-    cap = walker.count_steps(th, dth, 0.011, 200, capture=(a.orbit.points, r))
-    b = plain[0] == 200
-    assert 0.05 < b.mean() < 0.95
-    np.testing.assert_array_equal(cap[0], plain[0])
-    np.testing.assert_array_equal(cap[3], plain[3])
-    np.testing.assert_array_equal(cap[1][~b], plain[1][~b])
-    np.testing.assert_allclose(cap[1][b], plain[1][b], rtol=0, atol=1e-9)
+    _agrees_with_plain(*_box(z - 0.05, z + 0.05, 30), 0.011, (a.orbit.points, r), 1e-9)
 
 
 @pytest.mark.parametrize("gamma, period", [(0.011, 1), (0.0178, 4)])
@@ -99,16 +106,7 @@ def test_region_capture_agrees_with_the_plain_rule(gamma):
     reg = walker.orbit_regions(gamma, a.orbit.points, a.period)
     index = walker.capture_index(a.orbit.points, 0.0, True, 200, regions=reg)
     z = a.orbit.points[0]
-    th, dth = _box(z - 0.03, z + 0.03, 30)
-    plain = walker.count_steps(th, dth, gamma, 200)
-    cap = walker.count_steps(th, dth, gamma, 200, capture=index)
-    b = plain[0] == 200
-    assert 0.02 < b.mean() < 0.98
-    np.testing.assert_array_equal(cap[0], plain[0])
-    np.testing.assert_array_equal(cap[3], plain[3])
-    np.testing.assert_array_equal(cap[1][~b], plain[1][~b])
-    np.testing.assert_allclose(cap[1][b], plain[1][b], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(cap[2][b], plain[2][b], rtol=0, atol=1e-12)
+    _, cap, b = _agrees_with_plain(*_box(z - 0.03, z + 0.03, 30), gamma, index, 1e-12)
     # and it did capture: those end states are orbit points exactly
     orbit = {tuple(p) for p in a.orbit.points}
     hits = sum((x, y) in orbit for x, y in zip(cap[1][b], cap[2][b], strict=True))
