@@ -95,9 +95,9 @@ def walker_run(cfg):
     import walker
     from pipeline import grids
     from pipeline.run import stage_path
-    from pipeline.stages.steps import _capture_index
+    from pipeline.stages.steps import capture_for
 
-    capture = _capture_index(cfg, stage_path("attractor", cfg) if cfg["steps"]["capture"] else None)
+    capture = capture_for(cfg, stage_path("attractor", cfg) if cfg["steps"]["capture"] else None)
     th, dth = grids.points(cfg["grid"])
     t0 = time.perf_counter()
     out = walker.count_steps(

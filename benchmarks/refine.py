@@ -119,12 +119,12 @@ def boundary_bound(cfg, full) -> float:
     import walker
     from pipeline import grids
     from pipeline.refine import unresolved_pairs
-    from pipeline.stages.steps import _capture_index
+    from pipeline.stages.steps import capture_for
 
     lab = full["steps"].values.astype(np.int64) * 256 + full["fall"].values
     edge = unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
-    capture = _capture_index(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
+    capture = capture_for(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
     settings = grids.settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
 

@@ -11,7 +11,7 @@ from walker.capture import NO_CAPTURE, captured
 
 
 def _query(index, th, dth, steps, n_max):
-    return captured(th, dth, steps, n_max, *index)
+    return captured(th, dth, steps, n_max, index)
 
 
 def test_lookup_matches_brute_force_near_and_far():

@@ -75,10 +75,7 @@ def capture_index(points, radius, periodic=True, n_max=1, *, regions=None) -> Ca
             raise ValueError("regions are a periodic orbit's, one per point")
         bases = np.ascontiguousarray(regions.bases, dtype=float)
         rad = np.asarray(regions.radii, dtype=float)
-        reach = rad * np.array(
-            [np.linalg.norm(np.linalg.inv(b), 2) if s > 0 else 0.0 for b, s in zip(bases, rad, strict=True)]
-        )
-        r, horizon = float(np.max(reach, initial=0.0)), int(regions.horizon)
+        r, horizon = float(np.max(regions.reach, initial=0.0)), int(regions.horizon)
         r2 = rad * rad
     else:
         bases = np.ascontiguousarray(np.broadcast_to(np.eye(2), (pts.shape[0], 2, 2)))
@@ -121,10 +118,11 @@ NO_CAPTURE = CaptureIndex(
 
 
 @njit(cache=True, nogil=True)
-def captured(th, dth, steps, n_max, points, geom, dims, start, order, bases, r2):
-    """Index of the point whose end state an orbit at ``(th, dth)`` after ``steps`` steps is given
-    (see the module docstring), or -1 when it is in no region (or, with ellipses, has fewer than
-    ``horizon`` strides left)."""
+def captured(th, dth, steps, n_max, cap):
+    """Index of the point of ``cap`` (a :class:`CaptureIndex`) whose end state an orbit at
+    ``(th, dth)`` after ``steps`` steps is given (see the module docstring), or -1 when it is in no
+    region (or, with ellipses, has fewer than ``horizon`` strides left)."""
+    dims, geom, points, bases, r2 = cap.dims, cap.geom, cap.points, cap.bases, cap.r2
     n_look = dims[3]
     if n_look == 0 or n_max - steps < dims[4]:
         return -1
@@ -139,8 +137,8 @@ def captured(th, dth, steps, n_max, points, geom, dims, start, order, bases, r2)
     for i in range(ia, ib + 1):
         for j in range(ja, jb + 1):
             c = i * ny + j
-            for q in range(start[c], start[c + 1]):
-                k = order[q]
+            for q in range(cap.start[c], cap.start[c + 1]):
+                k = cap.order[q]
                 d0 = th - points[k, 0]
                 d1 = dth - points[k, 1]
                 u0 = bases[k, 0, 0] * d0 + bases[k, 0, 1] * d1

@@ -41,12 +41,14 @@ S_MAX = 1e-2  # largest radius tried (adapted coordinates)
 
 class OrbitRegions(NamedTuple):
     """``bases`` (p, 2, 2): ``W`` of each orbit point; ``radii`` (p,): ``s`` (adapted coordinates; 0:
-    no region); ``rates`` (p,): ``q = rho_a + C s`` per period; ``horizon``: strides (see module
+    no region); ``rates`` (p,): ``q = rho_a + C s`` per period; ``reach`` (p,): ``s |V|``, the
+    region's largest Euclidean distance from its point (rad); ``horizon``: strides (see module
     docstring)."""
 
     bases: np.ndarray
     radii: np.ndarray
     rates: np.ndarray
+    reach: np.ndarray
     horizon: int
 
 
@@ -82,7 +84,7 @@ def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32
     if z_all.shape[0] != int(period) or not 0.0 < margin < 1.0:
         raise ValueError("points must be the period's (p, 2) orbit points and margin in (0, 1)")
     p = z_all.shape[0]
-    bases, radii, rates = np.zeros((p, 2, 2)), np.zeros(p), np.ones(p)
+    bases, radii, rates, reach = np.zeros((p, 2, 2)), np.zeros(p), np.ones(p), np.zeros(p)
     steps_needed = 0
     for k, z in enumerate(z_all):
         J = map_jacobian(z, gamma, p, settings=settings)
@@ -107,9 +109,10 @@ def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32
         else:
             s = 0.0
         if s > 0:
-            radii[k], rates[k] = s, rho + C * s
-            norm_v, u, periods = float(np.linalg.norm(V, 2)), s, 0  # |x - z| <= |V| |u|
+            norm_v = float(np.linalg.norm(V, 2))  # |x - z| <= |V| |u|
+            radii[k], rates[k], reach[k] = s, rho + C * s, s * norm_v
+            u, periods = s, 0
             while norm_v * u > end_tol and periods < 100_000:
                 u, periods = (rho + C * u) * u, periods + 1
             steps_needed = max(steps_needed, p * periods)
-    return OrbitRegions(bases, radii, rates, int(steps_needed))
+    return OrbitRegions(bases, radii, rates, reach, int(steps_needed))

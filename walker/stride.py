@@ -184,9 +184,9 @@ def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
 
 
 @njit(cache=True, nogil=True)
-def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr):
-    # cp, cg, cd, cs, co, cb, cr: a walker.capture.CaptureIndex; an orbit that enters one of its balls is
-    # counted as walking n_max steps, its end state being the point the index gives.
+def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap):
+    # cap: a walker.capture.CaptureIndex; an orbit that enters one of its regions is counted as
+    # walking n_max steps, its end state being the point the index gives.
     steps = 0
     cause = FALL_NONE
     while steps < n_max:
@@ -197,40 +197,17 @@ def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp,
         th = a
         dth = b
         steps += 1
-        k = captured(th, dth, steps, n_max, cp, cg, cd, cs, co, cb, cr)
+        k = captured(th, dth, steps, n_max, cap)
         if k >= 0:
-            return n_max, cp[k, 0], cp[k, 1], FALL_NONE
+            return n_max, cap.points[k, 0], cap.points[k, 1], FALL_NONE
     return steps, th, dth, cause
 
 
 @njit(cache=True, nogil=True)
-def _count_serial(
-    th,
-    dth,
-    gamma,
-    n_max,
-    order,
-    tol,
-    h_max,
-    t_max,
-    dt_scan,
-    cp,
-    cg,
-    cd,
-    cs,
-    co,
-    cb,
-    cr,
-    o_s,
-    o_th,
-    o_dth,
-    o_f,
-):
+def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, o_s, o_th, o_dth, o_f):
     ws = np.zeros((WS_ROWS, WS_COLS))
     for i in range(th.size):
-        s, a, b, f = _count_one(
-            th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr
-        )
+        s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap)
         o_s[i] = s
         o_th[i] = a
         o_dth[i] = b
@@ -239,27 +216,7 @@ def _count_serial(
 
 @njit(cache=True, nogil=True, parallel=True)
 def _count_parallel(
-    th,
-    dth,
-    gamma,
-    n_max,
-    order,
-    tol,
-    h_max,
-    t_max,
-    dt_scan,
-    cp,
-    cg,
-    cd,
-    cs,
-    co,
-    cb,
-    cr,
-    o_s,
-    o_th,
-    o_dth,
-    o_f,
-    nblocks,
+    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, o_s, o_th, o_dth, o_f, nblocks
 ):
     # Points of the basin cost n_max strides and cluster in space: interleave the points over many
     # blocks so that every thread gets a fair share of them.
@@ -267,9 +224,7 @@ def _count_parallel(
     for blk in prange(nblocks):
         ws = np.zeros((WS_ROWS, WS_COLS))
         for i in range(blk, n, nblocks):
-            s, a, b, f = _count_one(
-                th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cp, cg, cd, cs, co, cb, cr
-            )
+            s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap)
             o_s[i] = s
             o_th[i] = a
             o_dth[i] = b
@@ -311,9 +266,9 @@ def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=Non
         import numba
 
         nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), *cap, o_s, o_th, o_dth, o_f, nblocks)
+        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), cap, o_s, o_th, o_dth, o_f, nblocks)
     else:
-        _count_serial(fa, fb, gamma, int(n_max), *s.args(), *cap, o_s, o_th, o_dth, o_f)
+        _count_serial(fa, fb, gamma, int(n_max), *s.args(), cap, o_s, o_th, o_dth, o_f)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])

@@ -41,7 +41,7 @@ SAMPLE_CAPTURE_RULE = (
     "exact: right where the attractor's capture_radius-neighbourhood lies in B (measured against the "
     "plain rule by benchmarks/accuracy.py)"
 )
-_NO_CAPTURE = {"kind": "none", "points": [], "radius": 0.0, "period": 0}
+_NO_CAPTURE = {"kind": "none", "points": [], "radius": 0.0, "period": 0, "index": None}
 
 
 def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
@@ -52,7 +52,8 @@ def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
     capture off, the attractor stage fell, an unstable orbit, no samples or a zero radius),
     ``points`` (the orbit's points as a (p, 2) list, or the samples array), ``radius`` (rad, in
     (theta1, theta1'): the ball's, or the largest Euclidean reach of the ellipses; 0 = no capture),
-    ``period`` (the orbit's; 0 otherwise), and with ``steps.capture_region=ellipse`` ``regions``
+    ``period`` (the orbit's; 0 otherwise), ``index`` (the kernels' ``walker.CaptureIndex``; None
+    without capture), and with ``steps.capture_region=ellipse`` ``regions``
     (``walker.OrbitRegions``)."""
     import numpy as np
 
@@ -67,34 +68,28 @@ def capture_spec(cfg: dict, attractor_attrs: dict | None, samples=None) -> dict:
     if int(a.get("period", 0)) > 0:  # a periodic orbit: capture only where it is stable
         if not bool(a.get("stable")) or jac.size != 4 or pts.shape[0] == 0:
             return dict(_NO_CAPTURE)
+        orbit = {"kind": "orbit", "points": pts.tolist(), "period": int(pts.shape[0])}
         if s["capture_region"] == "ellipse":
             reg = walker.orbit_regions(
                 cfg["gamma"], pts, pts.shape[0], settings=grids.settings(cfg["integrator"])
             )
-            reach = walker.capture_index(pts, 0.0, True, s["n_max"], regions=reg).geom[3]
-            if not reach > 0:
+            index = walker.capture_index(pts, 0.0, True, s["n_max"], regions=reg)
+            if not index.geom[3] > 0:
                 return dict(_NO_CAPTURE)
-            return {
-                "kind": "orbit",
-                "points": pts.tolist(),
-                "radius": float(reach),
-                "period": int(pts.shape[0]),
-                "regions": reg,
-            }
+            return {**orbit, "radius": float(index.geom[3]), "regions": reg, "index": index}
         r = walker.capture_radius(jac.reshape(2, 2), float(s["capture_scale"]))
         if not r > 0:
             return dict(_NO_CAPTURE)
-        return {"kind": "orbit", "points": pts.tolist(), "radius": float(r), "period": int(pts.shape[0])}
+        return {**orbit, "radius": float(r), "index": walker.capture_index(pts, r, True, s["n_max"])}
     r = float(s["capture_sample_radius"])
     z = np.asarray(samples if samples is not None else np.empty((0, 2)), dtype=float).reshape(-1, 2)
     if not r > 0 or z.shape[0] <= int(s["n_max"]) or not np.all(np.isfinite(z)):
         return dict(_NO_CAPTURE)
-    return {"kind": "samples", "points": z, "radius": r, "period": 0}
+    index = walker.capture_index(z, r, False, s["n_max"])
+    return {"kind": "samples", "points": z, "radius": r, "period": 0, "index": index}
 
 
 _ATTRS_CACHE: dict[str, dict] = {}
-_SAMPLES_CACHE: dict[str, object] = {}
-_INDEX_CACHE: dict[tuple, object] = {}
 
 
 def _attractor_attrs(path: str | None) -> dict | None:
@@ -112,24 +107,16 @@ def _attractor_attrs(path: str | None) -> dict | None:
     return _ATTRS_CACHE[path]
 
 
-def _attractor_samples(path: str | None):
-    """The attractor store's samples, (n, 2) (None: no store), read once per process and store."""
+def _attractor_samples(path: str):
+    """The attractor store's samples, (n, 2) (None where they cannot be read)."""
     import numpy as np
 
     from .. import store
 
-    if not path:
+    th, dth = store.read_variable(path, "theta1"), store.read_variable(path, "dtheta1")
+    if th is None or dth is None or th.shape != dth.shape:
         return None
-    if path not in _SAMPLES_CACHE:
-        th, dth = store.read_variable(path, "theta1"), store.read_variable(path, "dtheta1")
-        if th is None or dth is None or th.shape != dth.shape:
-            return None
-        z = np.column_stack([th, dth])
-        attrs = _attractor_attrs(path)
-        if not attrs or attrs.get("complete") is not True:  # as _attractor_attrs: complete stores only
-            return z
-        _SAMPLES_CACHE[path] = z
-    return _SAMPLES_CACHE[path]
+    return np.column_stack([th, dth])
 
 
 _SPEC_CACHE: dict[tuple, dict] = {}
@@ -151,23 +138,10 @@ def _capture(cfg: dict, path: str | None) -> dict:
     return spec
 
 
-def _capture_index(cfg: dict, path: str | None):
-    """The kernels' ``walker.CaptureIndex`` for this config's capture, built once per process."""
-    import walker
-
-    cap = _capture(cfg, path)
-    if cap["radius"] <= 0:
-        return None
-    key = (path, cap["kind"], cap["radius"], int(cfg["steps"]["n_max"]), "regions" in cap)
-    if key not in _INDEX_CACHE:
-        _INDEX_CACHE[key] = walker.capture_index(
-            cap["points"],
-            cap["radius"],
-            cap["kind"] == "orbit",
-            cfg["steps"]["n_max"],
-            regions=cap.get("regions"),
-        )
-    return _INDEX_CACHE[key]
+def capture_for(cfg: dict, attractor_path: str | None):
+    """The kernels' ``walker.CaptureIndex`` for this config and attractor store (None: no capture),
+    built once per process (see :func:`capture_spec`)."""
+    return _capture(cfg, attractor_path)["index"]
 
 
 def _capture_inputs(cfg: dict) -> dict:
@@ -284,7 +258,7 @@ def _kernel(cfg: dict, inputs: dict):
     import walker
 
     n_max = cfg["steps"]["n_max"]
-    capture = _capture_index(cfg, inputs.get("attractor"))
+    capture = capture_for(cfg, inputs.get("attractor"))
     settings = grids.settings(cfg["integrator"])
 
     def kernel(th, dth):
@@ -377,6 +351,7 @@ __all__ = [
     "CAPTURE_RULE",
     "REFINE_RULE",
     "capture_spec",
+    "capture_for",
     "template",
     "tile",
     "tile_cost",
