@@ -18,9 +18,20 @@ others.
    the ``s``-lattice (``s x s`` points, four samples at its corners) is **uniform** when all samples of
    its block carry one label; the block is the cell's corners plus ``M`` samples beyond them on every
    side at the top level ``s = R``, the corners alone below. The points of the next lattice inside a
-   uniform cell get its label (filled, ``computed = False``); those of a cell that is not uniform are
-   computed (in the tile and its ring; beyond, they take the nearest corner's label and only serve as
-   the halo's guesses).
+   uniform cell get its label (filled, ``computed = False``). In a cell that is not uniform:
+
+   - where the block is the bare corners and the level halves (every level below the top, and the
+     top one when ``M = 0``) -- *bisection*: its centre is computed, and the midpoint of each of its
+     sides whose two ends disagree; a midpoint whose ends agree takes their label (filled). Growth
+     (step 4) then computes whatever of those filled points lies next to another label, so the
+     invariant below does not depend on this choice; what it saves is the points of a cell with
+     disagreeing corners that lie next to no boundary (about half of what the levels computed, 10-14
+     % of the kernel time of a refined 1024^2 grid);
+   - otherwise (the top level with ``M >= 1``, so that the margin keeps its meaning, or a jump by
+     more than 2 to the last level): every new point of the cell is computed.
+
+   Computed means in the tile and its ring; beyond, such points take the nearest corner's label and
+   only serve as the halo's guesses.
 3. *Border*: the tile's outermost rows and columns are computed (``4 (n - 1)`` points of an
    ``n x n`` tile: 0.8 % at 512^2), so that a feature crossing a tile seam, or entering the window
    from outside, is met where it crosses.
@@ -35,12 +46,14 @@ their tiles' borders, the same holds for the whole grid assembled from the tiles
 region of the grid (8-connected) that contains one computed or correctly filled point is exact
 throughout: an error can survive only in a region that is filled *entirely* with the label of
 everything around it. That is the **unsafe case**: islands and slits or stripes inside a tile that
-contain no sample of any level, no point of a cell whose samples disagree and no point of the tile's
-border -- in practice features narrower than the lattice spacing ``R`` in every direction (for
-example isolated single points of a fractal boundary), or thin features lying between two sample
-rows or columns. Results depend on the tiling only there (a feature that one tiling's borders cross
-is caught, and missed by another). ``M >= 1`` also computes the cells next to any disagreement of the
-coarse lattice, which catches islands near other features; ``R = 1`` computes every point.
+contain no point the levels computed (no sample of any level, no centre of a cell whose samples
+disagree, no midpoint between two samples that disagree; with ``M >= 1``, no point of a top-level
+cell next to a disagreement) and no point of the tile's border -- in practice features narrower
+than the lattice spacing ``R`` in every direction (for example isolated single points of a fractal
+boundary), or thin features lying between two sample rows or columns. Results depend on the tiling only
+there (a feature that one tiling's borders cross is caught, and missed by another). ``M >= 1`` also
+computes the cells next to any disagreement of the coarse lattice, which catches islands near other
+features; ``R = 1`` computes every point.
 
 **Audit** (``audit = f > 0``, :func:`audit_summary`): after growth, each filled point of the tile is
 drawn with probability ``f`` (a generator seeded by the tile's origin: the same points on every run)
@@ -51,9 +64,10 @@ points refinement filled wrongly -- on grids too large to compute in full, where
 cannot otherwise be measured.
 
 **End states** of filled points: ``steps == 0`` -> the start point itself (exact: the kernel returns
-the start point for an orbit that takes no step); ``steps == n_max`` -> the cell's lower-left
-corner's end state if the end states of all samples of its block agree to ``end_tol`` (1e-12: they
-all reached the same point of a stable orbit, e.g. by early capture), else NaN (a chaotic attractor,
+the start point for an orbit that takes no step); ``steps == n_max`` -> the end state of the samples
+its label came from if they agree to ``end_tol`` (1e-12: they all reached the same point of a stable
+orbit, e.g. by early capture): the cell's block for a point inside a uniform cell, the side's two
+ends for a midpoint filled by bisection; else NaN (a chaotic attractor,
 or a periodic one reached at different phases: the label is as safe as any other filled label, the
 end state is not known without the orbit); ``0 < steps < n_max`` -> NaN. ``computed`` says which end
 states are real.
@@ -185,26 +199,49 @@ def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> 
     def per_point(cells):  # cell values -> every t-point of the cell (the far edges: the last cell's)
         return np.pad(np.repeat(np.repeat(cells, k, 0), k, 1), ((0, 1), (0, 1)), mode="edge")
 
-    # a t-point needs computing when any cell whose closure holds it is not uniform
-    inner = np.repeat(np.repeat(~uniform, k, 0), k, 1)
-    need = np.zeros((A * k + 1, B * k + 1), bool)
-    for dr in (0, 1):
-        for dc in (0, 1):
-            need[dr : dr + A * k, dc : dc + B * k] |= inner
+    value = per_point(lab_s[:A, :B])  # a filled point's label: its cell's lower-left corner
+    bisect = k == 2 and m == 0
+    if bisect:
+        # halving: the centre of every cell that is not uniform, and the midpoint of every side
+        # whose two ends disagree; a side whose ends agree takes their label. Growth then computes
+        # whatever of the rest lies next to another label, so the invariant does not depend on it.
+        need = np.zeros((A * k + 1, B * k + 1), bool)
+        need[1::2, 1::2] = ~uniform
+        need[0::2, 1::2] = lab_s[:, :-1] != lab_s[:, 1:]
+        need[1::2, 0::2] = lab_s[:-1, :] != lab_s[1:, :]
+        value[0::2, 1::2], value[1::2, 0::2] = lab_s[:, :-1], lab_s[:-1, :]
+    else:
+        # a t-point needs computing when any cell whose closure holds it is not uniform
+        inner = np.repeat(np.repeat(~uniform, k, 0), k, 1)
+        need = np.zeros((A * k + 1, B * k + 1), bool)
+        for dr in (0, 1):
+            for dc in (0, 1):
+                need[dr : dr + A * k, dc : dc + B * k] |= inner
     new = (np.arange(A * k + 1) % k != 0)[:, None] | (np.arange(B * k + 1) % k != 0)[None, :]
     fill = new & ~need
 
     fine = (slice(None, None, t), slice(None, None, t))
-    np.copyto(reg.lab[fine], per_point(lab_s[:A, :B]), where=fill)  # the cell's lower-left corner
-    walk_cells = uniform & (lab_s[:A, :B] // 256 == n_max)
-    if walk_cells.any():  # B: the corner's end state where the block's end states agree
+    np.copyto(reg.lab[fine], value, where=fill)
+    walk_s = lab_s // 256 == n_max
+    if walk_s.any():  # B: the end state of the samples that gave the label, where they agree
+        th_s, dth_s = reg.th[sub], reg.dth[sub]
         with np.errstate(invalid="ignore"):
-            agree = (_block_range(np.nan_to_num(reg.th[sub], nan=np.inf), m) <= end_tol) & (
-                _block_range(np.nan_to_num(reg.dth[sub], nan=np.inf), m) <= end_tol
+            agree = (_block_range(np.nan_to_num(th_s, nan=np.inf), m) <= end_tol) & (
+                _block_range(np.nan_to_num(dth_s, nan=np.inf), m) <= end_tol
             )
-        walk = fill & per_point(walk_cells & agree)
-        for e in (reg.th, reg.dth):
-            np.copyto(e[fine], per_point(e[sub][:A, :B]), where=walk)
+        walk = fill & per_point(uniform & walk_s[:A, :B] & agree)  # a cell's block
+        ends = [per_point(e[:A, :B]) for e in (th_s, dth_s)]
+        if bisect:  # a side's two ends (NaN end states never agree)
+            for sl, a, b in (
+                ((slice(0, None, 2), slice(1, None, 2)), np.s_[:, :-1], np.s_[:, 1:]),
+                ((slice(1, None, 2), slice(0, None, 2)), np.s_[:-1, :], np.s_[1:, :]),
+            ):
+                same = walk_s[a] & walk_s[b]
+                same &= (np.abs(th_s[a] - th_s[b]) <= end_tol) & (np.abs(dth_s[a] - dth_s[b]) <= end_tol)
+                walk[sl] = fill[sl] & same
+                ends[0][sl], ends[1][sl] = th_s[a], dth_s[a]
+        for e, v in zip((reg.th, reg.dth), ends, strict=True):
+            np.copyto(e[fine], v, where=walk)
 
     allowed = reg.allowed[fine]
     r, c = np.nonzero(new & need & ~allowed)

@@ -154,6 +154,65 @@ def test_invariant_and_its_consequence_on_random_fields(seed, refine, margin):
     assert out["computed"].mean() < 0.75
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_bisection_computes_centres_and_disagreeing_sides_only(seed, monkeypatch):
+    """R = 2, M = 0: one level, from the exact lattice. It computes, in the tile and its ring, the
+    centre of every cell whose four corners disagree and the midpoint of every side whose two ends
+    disagree -- exactly those, so every one of them lies next to a boundary (it neighbours the
+    corners that disagree); a midpoint between agreeing ends is left to growth."""
+    import pipeline.refine as refine_mod
+
+    truth = random_field(seed, (64, 64))
+    compute, start = field_compute(truth)
+    in_level, seen = [False], []
+    level = refine_mod._level
+
+    def spy(*args):
+        in_level[0] = True
+        try:
+            return level(*args)
+        finally:
+            in_level[0] = False
+
+    def tracked(j, i):
+        if in_level[0]:
+            seen.extend(zip(np.asarray(j).tolist(), np.asarray(i).tolist(), strict=True))
+        return compute(j, i)
+
+    monkeypatch.setattr(refine_mod, "_level", spy)
+    r = refine_tile(tracked, start, (0, 64), (0, 64), 2, 0, N_MAX)
+
+    def lab(j, i):
+        return int(compute(np.array([j]), np.array([i]))[0][0])
+
+    expected = set()
+    for j in range(-1, 65):  # the tile and its ring
+        for i in range(-1, 65):
+            if j % 2 and i % 2:
+                corners = {lab(j + a, i + b) for a in (-1, 1) for b in (-1, 1)}
+                if len(corners) > 1:
+                    expected.add((j, i))
+            elif j % 2 and lab(j - 1, i) != lab(j + 1, i):
+                expected.add((j, i))
+            elif i % 2 and lab(j, i - 1) != lab(j, i + 1):
+                expected.add((j, i))
+    assert set(seen) == expected and len(seen) == len(expected)
+    padded = np.pad(truth, 2)  # the lattice beyond the field is label 0 (field_compute)
+    edge = unresolved_pairs(padded, np.zeros(padded.shape, bool))
+    assert all(edge[j + 2, i + 2] for j, i in seen)
+    # the midpoints between agreeing ends of cells that disagree exist here, and were not computed
+    # by the level (growth computes those of them that lie next to another label)
+    skipped = [
+        (j, i)
+        for j in range(1, 63, 2)
+        for i in range(0, 64, 2)
+        if lab(j - 1, i) == lab(j + 1, i)
+        and len({lab(j + a, i + b) for a in (-1, 1) for b in (-1, 1) if 0 <= i + b < 64}) > 1
+    ]
+    assert skipped and not set(skipped) & set(seen)
+    assert not unresolved_pairs(r.steps, r.computed).any()
+
+
 @pytest.mark.parametrize("refine", [2, 4])
 def test_thick_features_are_exact(refine):
     compute, start = synthetic(thick_shapes(refine))

@@ -151,14 +151,16 @@ def _capture_inputs(cfg: dict) -> dict:
 
 REFINE_RULE = (
     "boundary refinement (pipeline.refine): the kernel ran on every refine-th row and column; then, "
-    "halving the lattice spacing level by level, on the new points of every cell whose samples "
-    "disagree in steps or fall (at the coarsest level: any of the (2 refine_margin + 2)^2 samples of "
-    "the cell's block); then on the tile's outermost rows and columns; then on every filled point "
-    "8-adjacent to a point of another label, until the tile has none (any two neighbours of different "
-    "labels, within a tile or across a seam, were both computed). Other points "
-    "(computed=False) carry their cell's label; their end state is the start point (steps == 0), the "
-    "corner sample's (steps == n_max, all samples of the block within 1e-12) or NaN (any other case: "
-    "not provable without the orbit)"
+    "halving the lattice spacing level by level, in every cell whose samples disagree in steps or "
+    "fall: on its centre and on the midpoint of each side whose two ends disagree (bisection; a "
+    "midpoint whose ends agree takes their label), or, at the coarsest level with refine_margin >= 1 "
+    "(a cell any of whose block of (2 refine_margin + 2)^2 samples disagree) and on a last jump by "
+    "more than 2, on all its new points; then on the tile's outermost rows and columns; then on every "
+    "filled point 8-adjacent to a point of another label, until the tile has none (any two neighbours "
+    "of different labels, within a tile or across a seam, were both computed). Other points "
+    "(computed=False) carry the label of the samples around them; their end state is the start point "
+    "(steps == 0), the samples' (steps == n_max, where the samples the label came from agree within "
+    "1e-12) or NaN (any other case: not provable without the orbit)"
 )
 AUDIT_RULE = (
     "refine_audit: after refinement, each filled point was drawn with probability refine_audit "
