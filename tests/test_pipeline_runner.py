@@ -89,6 +89,32 @@ def test_tiles_start_in_the_order_given(monkeypatch):
     assert started == order
 
 
+def test_refined_tile_cost_counts_the_boundary_its_samples_cross(monkeypatch):
+    """Refined grids: the cost of a tile is how many pairs of neighbouring samples (every 32nd row
+    and column) differ in label -- deterministic, unlike a timing; full grids: seconds."""
+    from pipeline.stages import steps
+
+    cfg = compose(["grid=smoke", "grid.shape=[256,256]", "grid.chunk=[128,128]", "grid.refine=4"])
+    u0, u1 = cfg["grid"]["u"]
+    cut = u0 + (u1 - u0) * 60.5 / 256  # a vertical line between columns 60 and 61
+
+    def fake_kernel(cfg, inputs):
+        def kernel(th, dth):  # u = theta1 + theta1' is the rotated frame's x
+            s = np.where(th + dth > cut, 5, 0).astype(np.int16)
+            return s, th, dth, np.where(s == 0, 1, 2).astype(np.int8)
+
+        return kernel
+
+    monkeypatch.setattr(steps, "_kernel", fake_kernel)
+    crossed = {"y": slice(0, 128), "x": slice(0, 128)}  # samples at columns 16, 48 | 80, 112
+    beside = {"y": slice(0, 128), "x": slice(128, 256)}
+    assert steps.tile_cost(cfg, {}, crossed) == 4.0  # one crossing in each of the 4 sample rows
+    assert steps.tile_cost(cfg, {}, crossed) == 4.0
+    assert steps.tile_cost(cfg, {}, beside) == 0.0
+    full = compose(["grid=smoke", "grid.shape=[256,256]", "grid.chunk=[128,128]"])
+    assert 0.0 < steps.tile_cost(full, {}, crossed) < 1.0  # seconds
+
+
 def test_template_written_beside_the_first_tiles(cfg):
     """Locally the template is written in its own thread while tiles compute; no Future is left
     behind, and the store is complete and equals walker's counts (checked elsewhere) either way."""

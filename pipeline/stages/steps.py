@@ -274,22 +274,31 @@ COST_SAMPLE_REFINED = 32  # 1/1024: a refined tile costs about a fifth of a full
 
 
 def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
-    """Seconds the kernel takes on every 16th row and column of the tile (32nd when refined; about
-    0.4 % of the tile's work either way): the runner's estimate of the tile's cost, to start the
-    costly ones (those with much of B and long transients) first."""
+    """The runner's estimate of a tile's cost, to start the costly ones first, from the kernel on
+    every 16th row and column of the tile (32nd when refined; about 0.4 % of the tile's work either
+    way). Full grids: the seconds it took (tiles with much of B and long transients cost most).
+    Refined grids: how many pairs of neighbouring samples differ in label (steps, fall) -- the
+    boundary the tile has to follow, which is what a refined tile costs (Spearman correlation with
+    measured tile times 0.93-0.96 at 1024^2 in 256^2 tiles, against 0.71-0.89 for seconds, which at
+    a refined sample's 1-3 ms are mostly timer noise)."""
     import time
 
     import numpy as np
 
-    k = COST_SAMPLE if cfg["grid"]["refine"] == 1 else COST_SAMPLE_REFINED
+    refined = cfg["grid"]["refine"] > 1
+    k = COST_SAMPLE_REFINED if refined else COST_SAMPLE
     ys, xs = window["y"], window["x"]
     rows = np.arange(ys.start + min(k // 2, ys.stop - ys.start - 1), ys.stop, k)
     cols = np.arange(xs.start + min(k // 2, xs.stop - xs.start - 1), xs.stop, k)
     th, dth = grids.points_at(cfg["grid"], *np.meshgrid(rows, cols, indexing="ij"))
     kernel = _kernel(cfg, inputs)
     t0 = time.perf_counter()
-    kernel(th, dth)
-    return time.perf_counter() - t0
+    steps, _, _, fall = kernel(th, dth)
+    seconds = time.perf_counter() - t0
+    if not refined:
+        return seconds
+    lab = steps.astype(np.int64) * 256 + fall
+    return float(np.count_nonzero(lab[1:] != lab[:-1]) + np.count_nonzero(lab[:, 1:] != lab[:, :-1]))
 
 
 def tile(cfg: dict, inputs: dict, window: dict):
