@@ -15,10 +15,12 @@ process, all threads: less sensitive to other load on the machine) with the spee
 under the row says how many 8-connected features they form, the largest, and how many touch a
 tile border.
 
-``bound`` (with ``--bound``, the default): the speedup no refinement that computes both sides of
-every boundary can beat -- the kernel alone (``walker.count_steps``, all cores, same capture) on
-every grid point, over the kernel on just the points with an 8-neighbour of another label in the
-full grid (no lattice, no pipeline, no halo).
+``kernel`` and ``bound`` (unless ``--no-bound``): the kernel alone (``walker.count_steps``, all
+cores, same capture, best of two) on every grid point, over the kernel on just the points the
+refined run computed (``kernel``: refinement's own work, without the pipeline's fixed costs per run
+and tile -- template, tile writes, scheduling) and on just the points with an 8-neighbour of another
+label in the full grid (``bound``: what no refinement that computes both sides of every boundary can
+beat; no lattice, no pipeline, no halo).
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
@@ -102,10 +104,12 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
                 cfgs[("audit", m)] = _cfg(size, chunk, gamma, root, refine, m, capture, audit)
         t, ds = best_times(cfgs, repeats)
         full = ds["full"]
-        b = boundary_bound(cfgs["full"], full) if bound else float("nan")
+        masks = {m: ds[m]["computed"].values for m in margins}
+        k = kernel_speedups(cfgs["full"], full, masks) if bound else {}
         rows = []
         for m in margins:
-            rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], b))
+            ks = (k.get("edge", float("nan")), k.get(m, float("nan")))
+            rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], *ks))
             rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
@@ -114,8 +118,12 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
     return rows
 
 
-def boundary_bound(cfg, full) -> float:
-    """Kernel seconds on every point / on the points next to a label boundary (both sides)."""
+def kernel_speedups(cfg, full, computed: dict) -> dict:
+    """Kernel seconds on every point over kernel seconds on a subset (best of two each, all cores,
+    the steps stage's capture): ``"edge"``, the points next to a label boundary (both sides) in the
+    full grid -- the ``bound`` no refinement that computes both sides of every boundary can beat --
+    and, for each key of ``computed`` (boolean grids), the points a refined run computed: its
+    ``kernel`` speedup, refinement's own work without the pipeline's fixed costs."""
     import walker
     from pipeline import grids
     from pipeline.refine import unresolved_pairs
@@ -128,14 +136,19 @@ def boundary_bound(cfg, full) -> float:
     settings = grids.settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
 
-    def seconds(idx):
-        t0 = time.perf_counter()
-        walker.count_steps(
-            th[idx], dth[idx], cfg["gamma"], cfg["steps"]["n_max"], settings=settings, capture=capture
-        )
-        return time.perf_counter() - t0
+    def seconds(mask):
+        idx = order[mask.ravel()[order]]
+        best = float("inf")
+        for _ in range(2):
+            t0 = time.perf_counter()
+            walker.count_steps(
+                th[idx], dth[idx], cfg["gamma"], cfg["steps"]["n_max"], settings=settings, capture=capture
+            )
+            best = min(best, time.perf_counter() - t0)
+        return best
 
-    return seconds(order) / seconds(order[edge.ravel()[order]])
+    every = seconds(np.ones(lab.shape, bool))
+    return {"edge": every / seconds(edge), **{k: every / seconds(m) for k, m in computed.items()}}
 
 
 def _attractor_path(cfg):
@@ -174,7 +187,7 @@ def _wrong_features(full, ref, chunk) -> list[str]:
     ]
 
 
-def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
+def _row(size, gamma, margin, full, t_full, ref, t_ref, bound, kernel) -> str:
     differ = _wrong(full, ref)
     d_b = np.mean(full["in_basin"].values != ref["in_basin"].values)
     comp = ref["computed"].values
@@ -185,7 +198,7 @@ def _row(size, gamma, margin, full, t_full, ref, t_ref, bound) -> str:
         f"{size:>5}^2 {gamma:>7g} {margin:>6} {np.mean(differ):>9.3%} {d_b:>9.3%} {comp.mean():>9.2%} "
         f"{t_full[0]:>7.1f} {t_ref[0]:>7.1f} {t_full[0] / t_ref[0]:>6.2f}x "
         f"{t_full[1]:>7.1f} {t_ref[1]:>7.1f} {t_full[1] / t_ref[1]:>6.2f}x {'yes' if same_end else 'NO':>5} "
-        f"{full['in_basin'].values.mean():>6.3f} {bound:>6.2f}x"
+        f"{full['in_basin'].values.mean():>6.3f} {kernel:>6.2f}x {bound:>6.2f}x"
     )
 
 
@@ -214,7 +227,9 @@ def main(argv=None):
     ap.add_argument("--refine", type=int, default=8)
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
-    ap.add_argument("--no-bound", dest="bound", action="store_false", help="skip the bound column")
+    ap.add_argument(
+        "--no-bound", dest="bound", action="store_false", help="skip the kernel and bound columns"
+    )
     ap.add_argument(
         "--repeats", type=int, default=1, help="rounds of runs, every case in turn; best wall, best CPU"
     )
@@ -234,7 +249,7 @@ def main(argv=None):
     print(
         f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
         f"{'full s':>7} {'ref s':>7} {'wall x':>7} {'fullcpu':>7} {'refcpu':>7} {'cpu x':>7} "
-        f"{'end=':>5} {'in B':>6} {'bound':>7}"
+        f"{'end=':>5} {'in B':>6} {'kernel':>7} {'bound':>7}"
     )
     runs = [(s, g, args.chunk) for s in args.sizes for g in args.gammas]
     if args.big:
