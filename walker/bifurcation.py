@@ -197,7 +197,8 @@ def logistic_step(r):
     """The logistic map ``x -> r x (1 - x)`` as a map callable; escaped: the image leaves [0, 1]."""
 
     def step(x):
-        y = r * x * (1.0 - x)
+        with np.errstate(over="ignore"):  # far outside [0, 1] the image overflows: escaped anyway
+            y = r * x * (1.0 - x)
         return y, ((y < 0.0) | (y > 1.0))[:, 0]
 
     return step
@@ -331,12 +332,13 @@ def fit_lifetime_exponent(gammas, mean_lifetimes, gamma_c):
     resid = y - design @ coef
     dof = g.size - 2
     s2 = float(resid @ resid) / dof if dof > 0 else 0.0
-    cov = s2 * np.linalg.inv(design.T @ design)
+    # an exact or nearly degenerate fit can leave a rounding-negative variance: it is 0
+    var = np.maximum(np.diag(s2 * np.linalg.inv(design.T @ design)), 0.0)
     return LifetimeFit(
         alpha=float(coef[1]),
-        alpha_err=float(np.sqrt(cov[1, 1])),
+        alpha_err=float(np.sqrt(var[1])),
         log_prefactor=float(coef[0]),
-        log_prefactor_err=float(np.sqrt(cov[0, 0])),
+        log_prefactor_err=float(np.sqrt(var[0])),
         rms=float(np.sqrt(np.mean(resid**2))),
         n=int(g.size),
     )
