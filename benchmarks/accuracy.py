@@ -84,11 +84,9 @@ def main():
         if orb is not None and orb.stable:
             m = base[0] == args.n_max
             regions = walker.orbit_regions(g, orb.points, orb.period)
+            ball = walker.capture_radius(orb.jacobian)
             for name, cap_arg in (
-                (
-                    f"ball radius {walker.capture_radius(orb.jacobian):.2e}",
-                    (orb.points, walker.capture_radius(orb.jacobian)),
-                ),
+                (f"ball radius {ball:.2e}", (orb.points, ball)),
                 (
                     f"ellipses (steps.capture_region=ellipse) radii {np.min(regions.radii):.1e}-"
                     f"{np.max(regions.radii):.1e}, horizon {regions.horizon}",

@@ -126,10 +126,10 @@ def kernel_speedups(cfg, full, computed: dict) -> dict:
     ``kernel`` speedup, refinement's own work without the pipeline's fixed costs."""
     import walker
     from pipeline import grids
-    from pipeline.refine import unresolved_pairs
+    from pipeline.refine import labels, unresolved_pairs
     from pipeline.stages.steps import capture_for
 
-    lab = full["steps"].values.astype(np.int64) * 256 + full["fall"].values
+    lab = labels(full["steps"].values, full["fall"].values)
     edge = unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
     capture = capture_for(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)

@@ -85,6 +85,7 @@ __all__ = [
     "AuditSummary",
     "coarse_span",
     "levels",
+    "labels",
     "unresolved_pairs",
     "refine_tile",
     "audit_summary",
@@ -107,6 +108,12 @@ class TileResult(NamedTuple):
     computed: np.ndarray
     n_kernel: int
     audit: np.ndarray
+
+
+def labels(steps, fall) -> np.ndarray:
+    """The label of each point, ``steps * 256 + fall`` (int32; fall codes are 0..5): two points
+    carry the same label exactly when both their ``steps`` and their ``fall`` agree."""
+    return np.asarray(steps).astype(np.int32) * 256 + np.asarray(fall)
 
 
 def coarse_span(start: int, stop: int, refine: int, halo: int) -> tuple[int, int]:
@@ -166,7 +173,7 @@ def unresolved_pairs(labels: np.ndarray, computed: np.ndarray) -> np.ndarray:
 
 class _Region:
     """The tile's region on the fine lattice: local index ``(r, c)`` is grid index ``(g0 + r, h0 + c)``;
-    ``lab``: ``steps * 256 + fall`` (fall codes are 0..5); ``allowed``: the tile and its ring, the
+    ``lab``: :func:`labels`; ``allowed``: the tile and its ring, the
     only points the kernel may run on."""
 
     def __init__(self, compute, start, origin, shape, tile):
@@ -182,7 +189,7 @@ class _Region:
     def run(self, r: np.ndarray, c: np.ndarray) -> None:
         s, a, b, f = (np.asarray(x) for x in self.compute(r + self.g0, c + self.h0))
         self.th[r, c], self.dth[r, c] = a, b
-        self.lab[r, c] = s.astype(np.int32) * 256 + f
+        self.lab[r, c] = labels(s, f)
         self.computed[r, c] = True
 
 

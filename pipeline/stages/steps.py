@@ -297,7 +297,7 @@ def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
     seconds = time.perf_counter() - t0
     if not refined:
         return seconds
-    lab = steps.astype(np.int64) * 256 + fall
+    lab = refine.labels(steps, fall)
     return float(np.count_nonzero(lab[1:] != lab[:-1]) + np.count_nonzero(lab[:, 1:] != lab[:, :-1]))
 
 
