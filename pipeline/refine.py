@@ -7,10 +7,9 @@ lattice beyond the window) and ``start(rows, cols) -> (theta1, dtheta1)``, the g
 point's *label* is its ``(steps, fall)`` pair.
 
 **Algorithm** (:func:`refine_tile`), for a tile covering fine rows ``[j0, j1)`` and columns
-``[i0, i1)``, ``refine = R`` and ``margin = M``. The tile works on its *region*: the tile plus a
-halo of ``M + 1`` coarse cells (so that tiles stay independent and resumable: nothing is read from a
-neighbour); it may compute points of the tile and of its *ring* (the points one step outside it), no
-others.
+``[i0, i1)``, ``refine = R`` and ``margin = M``. The tile works on its *region*: the coarse cells
+that cover it plus a halo of ``M`` more (so that tiles stay independent and resumable: nothing is
+read from a neighbour). Beyond the coarse lattice it computes points of the tile only.
 
 1. *Coarse lattice*: the kernel runs on every fine point of the region whose row and column are
    multiples of ``R`` (a global lattice: neighbouring tiles see the same samples).
@@ -30,18 +29,20 @@ others.
    - otherwise (the top level with ``M >= 1``, so that the margin keeps its meaning, or a jump by
      more than 2 to the last level): every new point of the cell is computed.
 
-   Computed means in the tile and its ring; beyond, such points take the nearest corner's label and
-   only serve as the halo's guesses.
+   Computed means in the tile; outside it, such points take the nearest corner's label and only
+   serve as guesses for the cells they bound. (Computing them would change nothing in the tile:
+   every point of the tile next to one is on its border, computed in step 3; and the neighbouring
+   tile computes them as its own border.)
 3. *Border*: the tile's outermost rows and columns are computed (``4 (n - 1)`` points of an
    ``n x n`` tile: 0.8 % at 512^2), so that a feature crossing a tile seam, or entering the window
    from outside, is met where it crosses.
-4. *Growth*: while two 8-adjacent points of the tile and its ring carry different labels and one of
-   them was filled, the filled one is computed; each pass checks only the neighbours of the points
+4. *Growth*: while two 8-adjacent points of the tile carry different labels and one of them was
+   filled, the filled one is computed; each pass checks only the neighbours of the points
    computed in the previous one, so a feature is followed along its whole length from wherever it was
    found.
 
-**Invariant** (tested): in the result, any two 8-adjacent points of the tile and its ring with
-different labels were both computed; and since two 8-adjacent points of different tiles are both on
+**Invariant** (tested): in the result, any two 8-adjacent points of the tile with different labels
+were both computed; and since two 8-adjacent points of different tiles are both on
 their tiles' borders, the same holds for the whole grid assembled from the tiles. Hence every label
 region of the grid (8-connected) that contains one computed or correctly filled point is exact
 throughout: an error can survive only in a region that is filled *entirely* with the label of
@@ -97,9 +98,10 @@ _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1), (1, -1), (-1,
 
 class TileResult(NamedTuple):
     """One tile: ``steps``, ``fall``, ``theta1_end``, ``dtheta1_end`` and ``computed`` (bool: the kernel
-    ran for that point), arrays of the tile's shape; ``n_kernel``: points the kernel ran on, those of
-    the halo and ring included; ``audit`` (int8, the tile's shape): 0 = not drawn by the audit, 1 =
-    drawn and its filled label was right, 2 = drawn and it was wrong (all 0 without an audit)."""
+    ran for that point), arrays of the tile's shape; ``n_kernel``: points the kernel ran on, the
+    coarse samples outside the tile included; ``audit`` (int8, the tile's shape): 0 = not drawn by
+    the audit, 1 = drawn and its filled label was right, 2 = drawn and it was wrong (all 0 without
+    an audit)."""
 
     steps: np.ndarray
     fall: np.ndarray
@@ -161,8 +163,7 @@ def _pairs(lab: np.ndarray) -> Iterator[tuple[tuple[slice, slice], tuple[slice, 
 
 def unresolved_pairs(labels: np.ndarray, computed: np.ndarray) -> np.ndarray:
     """Boolean mask of the points that break the invariant: 8-adjacent to a point of another label
-    while one of the two was not computed (an empty mask for every result of :func:`refine_tile`,
-    tile plus ring)."""
+    while one of the two was not computed (an empty mask for every result of :func:`refine_tile`)."""
     out = np.zeros(labels.shape, bool)
     for a, b, diff in _pairs(labels):
         bad = diff & ~(computed[a] & computed[b])
@@ -173,8 +174,8 @@ def unresolved_pairs(labels: np.ndarray, computed: np.ndarray) -> np.ndarray:
 
 class _Region:
     """The tile's region on the fine lattice: local index ``(r, c)`` is grid index ``(g0 + r, h0 + c)``;
-    ``lab``: :func:`labels`; ``allowed``: the tile and its ring, the
-    only points the kernel may run on."""
+    ``lab``: :func:`labels`; ``allowed``: the tile, the only points beyond the coarse lattice the
+    kernel may run on."""
 
     def __init__(self, compute, start, origin, shape, tile):
         self.compute, self.start, (self.g0, self.h0) = compute, start, origin
@@ -184,7 +185,7 @@ class _Region:
         self.computed = np.zeros(shape, bool)
         (r0, r1), (c0, c1) = tile
         self.allowed = np.zeros(shape, bool)
-        self.allowed[max(r0 - 1, 0) : r1 + 1, max(c0 - 1, 0) : c1 + 1] = True
+        self.allowed[r0:r1, c0:c1] = True
 
     def run(self, r: np.ndarray, c: np.ndarray) -> None:
         s, a, b, f = (np.asarray(x) for x in self.compute(r + self.g0, c + self.h0))
@@ -195,7 +196,7 @@ class _Region:
 
 def _level(reg: _Region, s: int, t: int, m: int, n_max: int, end_tol: float) -> None:
     """From the ``s``-lattice to the ``t``-lattice: fill the new points of uniform cells, compute
-    (or, outside the tile and ring, guess) those of the others. (End states of filled points with
+    (or, outside the tile, guess) those of the others. (End states of filled points with
     ``steps == 0`` are set once at the end.)"""
     sub = (slice(None, None, s), slice(None, None, s))
     lab_s = reg.lab[sub]
@@ -277,8 +278,8 @@ def _border(reg: _Region, tile: tuple[tuple[int, int], tuple[int, int]]) -> None
 
 
 def _grow(reg: _Region) -> None:
-    """Compute filled points of the tile and ring 8-adjacent to a point of another label until none
-    is left (the invariant)."""
+    """Compute filled points of the tile 8-adjacent to a point of another label until none is left
+    (the invariant)."""
     lab, computed, allowed = reg.lab, reg.computed, reg.allowed
     nr, nc = lab.shape
     flat_lab, flat_comp, flat_ok = lab.ravel(), computed.ravel(), allowed.ravel()
@@ -320,8 +321,8 @@ def refine_tile(
     if not 0.0 <= audit <= 1.0:
         raise ValueError("audit must be a probability in [0, 1]")
     (j0, j1), (i0, i1) = rows, cols
-    cj0, cj1 = coarse_span(j0, j1, R, M + 1)
-    ci0, ci1 = coarse_span(i0, i1, R, M + 1)
+    cj0, cj1 = coarse_span(j0, j1, R, M)
+    ci0, ci1 = coarse_span(i0, i1, R, M)
     g0, h0 = cj0 * R, ci0 * R
     shape = ((cj1 - cj0) * R + 1, (ci1 - ci0) * R + 1)
     tile = ((j0 - g0, j1 - g0), (i0 - h0, i1 - h0))

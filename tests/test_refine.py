@@ -156,7 +156,7 @@ def test_invariant_and_its_consequence_on_random_fields(seed, refine, margin):
 
 @pytest.mark.parametrize("seed", range(3))
 def test_bisection_computes_centres_and_disagreeing_sides_only(seed, monkeypatch):
-    """R = 2, M = 0: one level, from the exact lattice. It computes, in the tile and its ring, the
+    """R = 2, M = 0: one level, from the exact lattice. It computes, in the tile (nothing outside it), the
     centre of every cell whose four corners disagree and the midpoint of every side whose two ends
     disagree -- exactly those, so every one of them lies next to a boundary (it neighbours the
     corners that disagree); a midpoint between agreeing ends is left to growth."""
@@ -186,8 +186,8 @@ def test_bisection_computes_centres_and_disagreeing_sides_only(seed, monkeypatch
         return int(compute(np.array([j]), np.array([i]))[0][0])
 
     expected = set()
-    for j in range(-1, 65):  # the tile and its ring
-        for i in range(-1, 65):
+    for j in range(64):  # the tile
+        for i in range(64):
             if j % 2 and i % 2:
                 corners = {lab(j + a, i + b) for a in (-1, 1) for b in (-1, 1)}
                 if len(corners) > 1:
@@ -322,7 +322,7 @@ def test_one_point_wide_diagonal_line_is_followed():
     shape = (96, 96)
     s = full(compute, shape)[0]
     out = run_tiles(compute, start, shape, 48, 8, 0)
-    # the anti-diagonal enters tile (0, 0) only through its ring; the line of 6 never meets a sample
+    # the anti-diagonal enters tile (0, 0) only across its border; the line of 6 never meets a sample
     # but runs beside the line of 5, so growth finds it too
     np.testing.assert_array_equal(out["steps"], s)
 
