@@ -129,3 +129,63 @@ def test_store_path_names():
         "out", "store", "steps", "gamma=0.016-3f9a2c1e.zarr"
     )
     assert store.store_path("out", "sweep", "abcdef12" * 8, None).endswith("sweep/abcdef12.zarr")
+
+
+def _stage_templates():
+    from pipeline.results import compose
+    from pipeline.stages import STAGES
+
+    big = ["grid=default", "grid.shape=[640,512]", "grid.chunk=[128,256]", "steps.capture=false"]
+    for name, over in (
+        ("steps", big),  # 2-D coordinates larger than one of zarr's own chunks
+        ("steps", [*big, "grid.refine=4", "grid.refine_audit=0.01"]),
+        ("preimage", []),
+    ):
+        cfg = compose(over, gamma=0.011)
+        t = STAGES[name].template(cfg)
+        t.dataset.attrs.update(store.provenance(name, 0.011, "a: 1\n", "k" * 64, "code"))
+        yield t
+    yield _template()
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_template_is_what_xarray_writes(tmp_path, k):
+    """create_template writes the arrays itself (one pass on zarr's event loop, not xarray's array by
+    array): the metadata of every array and the opened dataset are identical to xarray's
+    ``to_zarr(compute=False)`` of the same dataset, for the stages' templates and the test one; the
+    coordinates' checksums are the sha256 of the values in the stored dtype."""
+    import json
+
+    t = list(_stage_templates())[k]
+    ours, ref = str(tmp_path / "ours.zarr"), str(tmp_path / "ref.zarr")
+    store.create_template(ours, t.dataset, t.n_tiles)
+    ds = store.template_dataset(t.dataset, t.n_tiles)
+    ds.to_zarr(ref, mode="w", compute=False, consolidated=True, zarr_format=2)
+
+    def meta(p):
+        with open(os.path.join(p, ".zmetadata")) as f:
+            return json.load(f)["metadata"]
+
+    a, b = meta(ours), meta(ref)
+    sums = a[".zattrs"].pop("checksums")
+    assert a == b
+    coords = [n for n in ds.variables if ds[n].chunks is None]
+    assert coords and sorted(sums) == sorted(coords)
+    for n in coords:
+        stored = np.dtype(a[f"{n}/.zarray"]["dtype"])
+        assert sums[n] == store._digest(np.asarray(ds[n].values).astype(stored)).hex()
+    x, y = xr.open_zarr(ours), xr.open_zarr(ref)
+    x.attrs.pop("checksums")
+    assert x.identical(y)
+    assert store.status(ours, "k" * 64) == "partial" and store.damage_outside_tiles(ours, marks=False) is None
+
+
+def test_template_refuses_what_it_cannot_write_like_xarray(tmp_path):
+    t = _template()
+    ds = t.dataset.assign(s=("x", np.array(["a"] * 8, dtype=object)))
+    with pytest.raises(ValueError, match="'s'"):
+        store.create_template(str(tmp_path / "s.zarr"), ds, t.n_tiles)
+    ds = t.dataset.assign(b=("x", np.arange(8)))  # a data variable with values: not a template
+    with pytest.raises(ValueError, match="lazy"):
+        store.create_template(str(tmp_path / "b.zarr"), ds, t.n_tiles)
+    assert not os.listdir(tmp_path)  # nothing half-written left behind
