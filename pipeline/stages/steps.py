@@ -292,11 +292,11 @@ def tile_cost(cfg: dict, inputs: dict, window: dict) -> float:
     cols = np.arange(xs.start + min(k // 2, xs.stop - xs.start - 1), xs.stop, k)
     th, dth = grids.points_at(cfg["grid"], *np.meshgrid(rows, cols, indexing="ij"))
     kernel = _kernel(cfg, inputs)
-    t0 = time.perf_counter()
-    steps, _, _, fall = kernel(th, dth)
-    seconds = time.perf_counter() - t0
     if not refined:
-        return seconds
+        t0 = time.perf_counter()
+        kernel(th, dth)
+        return time.perf_counter() - t0
+    steps, _, _, fall = kernel(th, dth)
     lab = refine.labels(steps, fall)
     return float(np.count_nonzero(lab[1:] != lab[:-1]) + np.count_nonzero(lab[:, 1:] != lab[:, :-1]))
 
