@@ -16,11 +16,11 @@ under the row says how many 8-connected features they form, the largest, and how
 tile border.
 
 ``kernel`` and ``bound`` (unless ``--no-bound``): the kernel alone (``walker.count_steps``, all
-cores, same capture, best of two) on every grid point, over the kernel on just the points the
+cores, same capture) on every grid point, over the kernel on just the points the
 refined run computed (``kernel``: refinement's own work, without the pipeline's fixed costs per run
 and tile -- template, tile writes, scheduling) and on just the points with an 8-neighbour of another
 label in the full grid (``bound``: what no refinement that computes both sides of every boundary can
-beat; no lattice, no pipeline, no halo).
+beat; no lattice, no pipeline, no halo); best of ``--repeats`` (at least two) interleaved rounds.
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
@@ -105,7 +105,7 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
         t, ds = best_times(cfgs, repeats)
         full = ds["full"]
         masks = {m: ds[m]["computed"].values for m in margins}
-        k = kernel_speedups(cfgs["full"], full, masks) if bound else {}
+        k = kernel_speedups(cfgs["full"], full, masks, max(repeats, 2)) if bound else {}
         rows = []
         for m in margins:
             ks = (k.get("edge", float("nan")), k.get(m, float("nan")))
@@ -118,12 +118,13 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
     return rows
 
 
-def kernel_speedups(cfg, full, computed: dict) -> dict:
-    """Kernel seconds on every point over kernel seconds on a subset (best of two each, all cores,
-    the steps stage's capture): ``"edge"``, the points next to a label boundary (both sides) in the
-    full grid -- the ``bound`` no refinement that computes both sides of every boundary can beat --
-    and, for each key of ``computed`` (boolean grids), the points a refined run computed: its
-    ``kernel`` speedup, refinement's own work without the pipeline's fixed costs."""
+def kernel_speedups(cfg, full, computed: dict, rounds: int = 2) -> dict:
+    """Kernel seconds on every point over kernel seconds on a subset (all cores, the steps stage's
+    capture; best of ``rounds``, each round timing every set in turn, so that a slow spell of the
+    machine lands on all of them alike): ``"edge"``, the points next to a label boundary (both
+    sides) in the full grid -- the ``bound`` no refinement that computes both sides of every
+    boundary can beat -- and, for each key of ``computed`` (boolean grids), the points a refined
+    run computed: its ``kernel`` speedup, refinement's own work without the pipeline's fixed costs."""
     import walker
     from pipeline import grids
     from pipeline.refine import labels, unresolved_pairs
@@ -135,20 +136,17 @@ def kernel_speedups(cfg, full, computed: dict) -> dict:
     capture = capture_for(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
     settings = grids.settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
-
-    def seconds(mask):
-        idx = order[mask.ravel()[order]]
-        best = float("inf")
-        for _ in range(2):
+    sets = {"every": np.ones(lab.shape, bool), "edge": edge, **computed}
+    best = dict.fromkeys(sets, float("inf"))
+    for _ in range(rounds):
+        for k, mask in sets.items():
+            idx = order[mask.ravel()[order]]
             t0 = time.perf_counter()
             walker.count_steps(
                 th[idx], dth[idx], cfg["gamma"], cfg["steps"]["n_max"], settings=settings, capture=capture
             )
-            best = min(best, time.perf_counter() - t0)
-        return best
-
-    every = seconds(np.ones(lab.shape, bool))
-    return {"edge": every / seconds(edge), **{k: every / seconds(m) for k, m in computed.items()}}
+            best[k] = min(best[k], time.perf_counter() - t0)
+    return {k: best["every"] / best[k] for k in sets if k != "every"}
 
 
 def _attractor_path(cfg):
