@@ -651,9 +651,12 @@ def _write_template(tmp: str, ds) -> None:
             for a, (_, _, v) in zip(created, arrays, strict=True)
             if v is not None
         ]
-        digests = asyncio.gather(*(asyncio.to_thread(_digest, v) for _, v in fixed))
-        await asyncio.gather(*(a.setitem(Ellipsis, v) for a, v in fixed))
-        sums = {a.basename: d.hex() for (a, _), d in zip(fixed, await digests, strict=True)}
+        # hashing (hashlib releases the GIL) alongside the writes
+        digests, _ = await asyncio.gather(
+            asyncio.gather(*(asyncio.to_thread(_digest, v) for _, v in fixed)),
+            asyncio.gather(*(a.setitem(Ellipsis, v) for a, v in fixed)),
+        )
+        sums = {a.basename: d.hex() for (a, _), d in zip(fixed, digests, strict=True)}
         await group.update_attributes({"checksums": dict(sorted(sums.items()))})
 
     sync(build())
