@@ -22,6 +22,10 @@ and tile -- template, tile writes, scheduling) and on just the points with an 8-
 label in the full grid (``bound``: what no refinement that computes both sides of every boundary can
 beat; no lattice, no pipeline, no halo); best of ``--repeats`` (at least two) interleaved rounds.
 
+``--breakdown``: a line under each refined row with the kernel's seconds (same timing) on every point,
+the edge set, the points the run computed, and those of them outside the edge set split into the
+coarse lattice, the tile borders and the rest: where refinement's excess over the bound goes.
+
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
 upper bound) with the disagreement measured in the run without the audit, and gives the audited
@@ -94,7 +98,9 @@ def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
     return best, {k: xr.open_zarr(p).load() for k, p in paths.items()}
 
 
-def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0) -> list[str]:
+def measure(
+    size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0, breakdown=False
+) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
         cfgs = {"full": _cfg(size, chunk, gamma, root, 1, 1, capture)}
@@ -111,6 +117,11 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
             ks = (k.get("edge", float("nan")), k.get(m, float("nan")))
             rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], *ks))
             rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
+            if breakdown:
+                g = cfgs[m]["grid"]
+                rows.append(
+                    excess_breakdown(cfgs["full"], full, masks[m], refine, g["chunk"], max(repeats, 2))
+                )
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
     finally:
@@ -118,25 +129,18 @@ def measure(size, gamma, chunk, refine, margins, capture, bound, repeats, audit=
     return rows
 
 
-def kernel_speedups(cfg, full, computed: dict, rounds: int = 2) -> dict:
-    """Kernel seconds on every point over kernel seconds on a subset (all cores, the steps stage's
-    capture; best of ``rounds``, each round timing every set in turn, so that a slow spell of the
-    machine lands on all of them alike): ``"edge"``, the points next to a label boundary (both
-    sides) in the full grid -- the ``bound`` no refinement that computes both sides of every
-    boundary can beat -- and, for each key of ``computed`` (boolean grids), the points a refined
-    run computed: its ``kernel`` speedup, refinement's own work without the pipeline's fixed costs."""
+def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
+    """Best seconds of the kernel alone (``walker.count_steps``, all cores, the steps stage's capture)
+    on each boolean grid of ``sets``, over ``rounds`` rounds that each time every set in turn, so
+    that a slow spell of the machine lands on all of them alike."""
     import walker
     from pipeline import grids
-    from pipeline.refine import labels, unresolved_pairs
     from pipeline.stages.steps import capture_for
 
-    lab = labels(full["steps"].values, full["fall"].values)
-    edge = unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
     capture = capture_for(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
     settings = grids.settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
-    sets = {"every": np.ones(lab.shape, bool), "edge": edge, **computed}
     best = dict.fromkeys(sets, float("inf"))
     for _ in range(rounds):
         for k, mask in sets.items():
@@ -146,7 +150,51 @@ def kernel_speedups(cfg, full, computed: dict, rounds: int = 2) -> dict:
                 th[idx], dth[idx], cfg["gamma"], cfg["steps"]["n_max"], settings=settings, capture=capture
             )
             best[k] = min(best[k], time.perf_counter() - t0)
-    return {k: best["every"] / best[k] for k in sets if k != "every"}
+    return best
+
+
+def edge_set(full) -> np.ndarray:
+    """The points with an 8-neighbour of another label in the full grid (both sides of every
+    boundary): what any refinement that computes both sides of every boundary must compute."""
+    from pipeline.refine import labels, unresolved_pairs
+
+    lab = labels(full["steps"].values, full["fall"].values)
+    return unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
+
+
+def kernel_speedups(cfg, full, computed: dict, rounds: int = 2) -> dict:
+    """Kernel seconds on every point over kernel seconds on a subset (:func:`kernel_seconds`):
+    ``"edge"``, :func:`edge_set` -- the ``bound`` -- and, for each key of ``computed`` (boolean
+    grids), the points a refined run computed: its ``kernel`` speedup, refinement's own work without
+    the pipeline's fixed costs."""
+    every = np.ones(full["steps"].shape, bool)
+    t = kernel_seconds(cfg, {"every": every, "edge": edge_set(full), **computed}, rounds)
+    return {k: t["every"] / t[k] for k in t if k != "every"}
+
+
+def excess_breakdown(cfg, full, computed, refine, chunk, rounds: int = 2) -> str:
+    """A line on where a refined run's kernel time goes: kernel seconds (and points) on every point,
+    the edge set and the points it computed; and on the computed points outside the edge set, split
+    into the coarse lattice (rows and columns multiples of ``refine``), the tile borders (the rest
+    of each tile's outermost rows and columns) and the rest (the levels' centres and midpoints next
+    to no boundary)."""
+    edge = edge_set(full)
+    j, i = (np.arange(n) for n in edge.shape)
+    lattice = (j % refine == 0)[:, None] & (i % refine == 0)[None, :]
+    rim_j, rim_i = np.isin(j % chunk[0], (0, chunk[0] - 1)), np.isin(i % chunk[1], (0, chunk[1] - 1))
+    border = rim_j[:, None] | rim_i[None, :]
+    extra = computed & ~edge
+    sets = {
+        "every": np.ones(edge.shape, bool),
+        "edge": edge,
+        "computed": computed,
+        "lattice": extra & lattice,
+        "border": extra & border & ~lattice,
+        "rest": extra & ~border & ~lattice,
+    }
+    t = kernel_seconds(cfg, sets, rounds)
+    part = ", ".join(f"{k} {t[k]:.2f} ({int(m.sum()):,})" for k, m in sets.items())
+    return f"        kernel s (points): {part}"
 
 
 def _attractor_path(cfg):
@@ -234,6 +282,11 @@ def main(argv=None):
     ap.add_argument(
         "--audit", type=float, default=0.0, help="also run each refined case with grid.refine_audit=P"
     )
+    ap.add_argument(
+        "--breakdown",
+        action="store_true",
+        help="a line per refined case: kernel seconds on the edge set, the lattice, the borders, the rest",
+    )
     args = ap.parse_args(argv)
 
     import walker
@@ -263,6 +316,7 @@ def main(argv=None):
             args.bound,
             args.repeats,
             args.audit,
+            args.breakdown,
         ):
             print(row, flush=True)
 
