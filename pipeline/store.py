@@ -609,7 +609,7 @@ def _template_arrays(ds) -> list[tuple[str, dict, np.ndarray | None]]:
     non_dim = [str(c) for c in ds.coords if c not in ds.dims]
     out = []
     for name, var in ds.variables.items():
-        if var.dtype.kind not in _TEMPLATE_KINDS or var.encoding.get("chunks") or var.encoding.get("dtype"):
+        if var.dtype.kind not in _TEMPLATE_KINDS or var.encoding:  # an encoding xarray would apply
             raise ValueError(f"template variable {name!r}: only plain bool/int/float variables")
         if name in ds.data_vars and var.chunks is None:
             raise ValueError(f"template variable {name!r}: data variables are lazy (written by tiles)")

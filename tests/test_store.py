@@ -185,6 +185,10 @@ def test_template_refuses_what_it_cannot_write_like_xarray(tmp_path):
     ds = t.dataset.assign(s=("x", np.array(["a"] * 8, dtype=object)))
     with pytest.raises(ValueError, match="'s'"):
         store.create_template(str(tmp_path / "s.zarr"), ds, t.n_tiles)
+    ds = t.dataset.copy()
+    ds["a"].encoding["scale_factor"] = 0.5  # xarray would apply it: refused, not silently dropped
+    with pytest.raises(ValueError, match="'a'"):
+        store.create_template(str(tmp_path / "e.zarr"), ds, t.n_tiles)
     ds = t.dataset.assign(b=("x", np.arange(8)))  # a data variable with values: not a template
     with pytest.raises(ValueError, match="lazy"):
         store.create_template(str(tmp_path / "b.zarr"), ds, t.n_tiles)
