@@ -111,17 +111,15 @@ def measure(
         t, ds = best_times(cfgs, repeats)
         full = ds["full"]
         masks = {m: ds[m]["computed"].values for m in margins}
-        k = kernel_speedups(cfgs["full"], full, masks, max(repeats, 2)) if bound else {}
+        parts = {m: (refine, cfgs[m]["grid"]["chunk"]) for m in margins} if breakdown else None
+        kt = kernel_times(cfgs["full"], full, masks, max(repeats, 2), parts) if bound or breakdown else {}
         rows = []
         for m in margins:
-            ks = (k.get("edge", float("nan")), k.get(m, float("nan")))
+            ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[m][0]) if bound else (np.nan,) * 2
             rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], *ks))
             rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
             if breakdown:
-                g = cfgs[m]["grid"]
-                rows.append(
-                    excess_breakdown(cfgs["full"], full, masks[m], refine, g["chunk"], max(repeats, 2))
-                )
+                rows.append(_breakdown_row(kt, m))
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
     finally:
@@ -162,38 +160,41 @@ def edge_set(full) -> np.ndarray:
     return unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
 
 
-def kernel_speedups(cfg, full, computed: dict, rounds: int = 2) -> dict:
-    """Kernel seconds on every point over kernel seconds on a subset (:func:`kernel_seconds`):
-    ``"edge"``, :func:`edge_set` -- the ``bound`` -- and, for each key of ``computed`` (boolean
-    grids), the points a refined run computed: its ``kernel`` speedup, refinement's own work without
-    the pipeline's fixed costs."""
-    every = np.ones(full["steps"].shape, bool)
-    t = kernel_seconds(cfg, {"every": every, "edge": edge_set(full), **computed}, rounds)
-    return {k: t["every"] / t[k] for k in t if k != "every"}
-
-
-def excess_breakdown(cfg, full, computed, refine, chunk, rounds: int = 2) -> str:
-    """A line on where a refined run's kernel time goes: kernel seconds (and points) on every point,
-    the edge set and the points it computed; and on the computed points outside the edge set, split
-    into the coarse lattice (rows and columns multiples of ``refine``), the tile borders (the rest
-    of each tile's outermost rows and columns) and the rest (the levels' centres and midpoints next
-    to no boundary)."""
-    edge = edge_set(full)
+def excess_parts(edge, computed, refine, chunk) -> dict:
+    """The computed points outside the edge set, split into the coarse lattice (rows and columns
+    multiples of ``refine``), the tile borders (the rest of each tile's outermost rows and columns)
+    and the rest (the levels' centres and midpoints next to no boundary): boolean grids."""
     j, i = (np.arange(n) for n in edge.shape)
     lattice = (j % refine == 0)[:, None] & (i % refine == 0)[None, :]
     rim_j, rim_i = np.isin(j % chunk[0], (0, chunk[0] - 1)), np.isin(i % chunk[1], (0, chunk[1] - 1))
     border = rim_j[:, None] | rim_i[None, :]
     extra = computed & ~edge
-    sets = {
-        "every": np.ones(edge.shape, bool),
-        "edge": edge,
-        "computed": computed,
+    return {
         "lattice": extra & lattice,
         "border": extra & border & ~lattice,
         "rest": extra & ~border & ~lattice,
     }
+
+
+def kernel_times(cfg, full, computed: dict, rounds: int, parts: dict | None = None) -> dict:
+    """One timing pass (:func:`kernel_seconds`) over every point, :func:`edge_set` and each grid of
+    ``computed`` (the points a refined run computed, by margin) -- and, where ``parts`` gives
+    ``(refine, chunk)`` for a margin, its :func:`excess_parts` too. Returns ``{key: (seconds,
+    points)}``, keys ``"every"``, ``"edge"``, each margin, and ``(margin, part)``."""
+    edge = edge_set(full)
+    sets = {"every": np.ones(edge.shape, bool), "edge": edge, **computed}
+    for m, (refine, chunk) in (parts or {}).items():
+        sets.update({(m, k): v for k, v in excess_parts(edge, computed[m], refine, chunk).items()})
     t = kernel_seconds(cfg, sets, rounds)
-    part = ", ".join(f"{k} {t[k]:.2f} ({int(m.sum()):,})" for k, m in sets.items())
+    return {k: (t[k], int(mask.sum())) for k, mask in sets.items()}
+
+
+def _breakdown_row(times, m) -> str:
+    """The ``--breakdown`` line of margin ``m``: kernel seconds (points) on every point, the edge
+    set, the points the run computed, and its excess parts."""
+    keys = [("every", "every"), ("edge", "edge"), ("computed", m)]
+    keys += [(k, (m, k)) for k in ("lattice", "border", "rest")]
+    part = ", ".join(f"{name} {times[k][0]:.2f} ({times[k][1]:,})" for name, k in keys)
     return f"        kernel s (points): {part}"
 
 
