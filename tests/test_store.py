@@ -131,32 +131,35 @@ def test_store_path_names():
     assert store.store_path("out", "sweep", "abcdef12" * 8, None).endswith("sweep/abcdef12.zarr")
 
 
-def _stage_templates():
+_BIG = ["grid=default", "grid.shape=[640,512]", "grid.chunk=[128,256]", "steps.capture=false"]
+_STAGE_TEMPLATES = (
+    ("steps", _BIG),  # 2-D coordinates larger than one of zarr's own chunks
+    ("steps", [*_BIG, "grid.refine=4", "grid.refine_audit=0.01"]),
+    ("preimage", []),
+    (None, None),  # the test template
+)
+
+
+def _stage_template(name, over):
     from pipeline.results import compose
     from pipeline.stages import STAGES
 
-    big = ["grid=default", "grid.shape=[640,512]", "grid.chunk=[128,256]", "steps.capture=false"]
-    for name, over in (
-        ("steps", big),  # 2-D coordinates larger than one of zarr's own chunks
-        ("steps", [*big, "grid.refine=4", "grid.refine_audit=0.01"]),
-        ("preimage", []),
-    ):
-        cfg = compose(over, gamma=0.011)
-        t = STAGES[name].template(cfg)
-        t.dataset.attrs.update(store.provenance(name, 0.011, "a: 1\n", "k" * 64, "code"))
-        yield t
-    yield _template()
+    if name is None:
+        return _template()
+    t = STAGES[name].template(compose(over, gamma=0.011))
+    t.dataset.attrs.update(store.provenance(name, 0.011, "a: 1\n", "k" * 64, "code"))
+    return t
 
 
-@pytest.mark.parametrize("k", range(4))
-def test_template_is_what_xarray_writes(tmp_path, k):
+@pytest.mark.parametrize("name, over", _STAGE_TEMPLATES)
+def test_template_is_what_xarray_writes(tmp_path, name, over):
     """create_template writes the arrays itself (one pass on zarr's event loop, not xarray's array by
     array): the metadata of every array and the opened dataset are identical to xarray's
     ``to_zarr(compute=False)`` of the same dataset, for the stages' templates and the test one; the
     coordinates' checksums are the sha256 of the values in the stored dtype."""
     import json
 
-    t = list(_stage_templates())[k]
+    t = _stage_template(name, over)
     ours, ref = str(tmp_path / "ours.zarr"), str(tmp_path / "ref.zarr")
     store.create_template(ours, t.dataset, t.n_tiles)
     ds = store.template_dataset(t.dataset, t.n_tiles)
