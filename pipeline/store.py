@@ -138,7 +138,7 @@ def _digest(a) -> bytes:
     if a.dtype.kind == "O":
         h.update("\0".join(map(repr, a.ravel().tolist())).encode())
     else:
-        h.update(np.ascontiguousarray(a).tobytes())
+        h.update(np.ascontiguousarray(a))  # its buffer: the same bytes as tobytes(), not copied
     return h.digest()
 
 

@@ -196,3 +196,14 @@ def test_template_refuses_what_it_cannot_write_like_xarray(tmp_path):
     with pytest.raises(ValueError, match="lazy"):
         store.create_template(str(tmp_path / "b.zarr"), ds, t.n_tiles)
     assert not os.listdir(tmp_path)  # nothing half-written left behind
+
+
+def test_digest_is_the_sha256_of_dtype_shape_and_bytes():
+    """Checksums stored by earlier versions stay valid: the digest hashes the array's buffer, the same
+    bytes as ``tobytes()`` (non-contiguous views included), after its dtype and shape."""
+    import hashlib
+
+    rng = np.random.default_rng(0)
+    for a in (rng.random((5, 7)), rng.random((6, 6))[:, ::2], np.arange(12, dtype="int8"), np.ones(4, bool)):
+        want = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode() + np.ascontiguousarray(a).tobytes())
+        assert store._digest(a) == want.digest()
