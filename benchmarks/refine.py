@@ -26,6 +26,14 @@ beat; no lattice, no pipeline, no halo); best of ``--repeats`` (at least two) in
 the edge set, the points the run computed, and those of them outside the edge set split into the
 coarse lattice, the tile borders and the rest: where refinement's excess over the bound goes.
 
+``--fixed-cost``: a line under each refined row with the wall seconds of the same runs (full and
+refined, same tiles, same store writes, best of as many separate rounds) with the walker replaced by
+a lookup of its results (the full run's, and on a band around the grid where halos reach past it):
+the pipeline's own cost per run -- template, cost pass, refinement's Python, tile writes,
+completion -- which no faster kernel or smarter refinement reduces; as a fraction of the real
+refined run; and whether the lookup run computed exactly the points the real one did (it must: the
+labels are the same, so refinement takes the same decisions).
+
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
 upper bound) with the disagreement measured in the run without the audit, and gives the audited
@@ -99,7 +107,7 @@ def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
 
 
 def measure(
-    size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0, breakdown=False
+    size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0, breakdown=False, fixed=False
 ) -> list[str]:
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     try:
@@ -113,6 +121,8 @@ def measure(
         masks = {m: ds[m]["computed"].values for m in margins}
         parts = {m: (refine, cfgs[m]["grid"]["chunk"]) for m in margins} if breakdown else None
         kt = kernel_times(cfgs["full"], full, masks, max(repeats, 2), parts) if bound or breakdown else {}
+        plain = {k: c for k, c in cfgs.items() if k == "full" or k in margins}
+        fc, fc_computed = fixed_cost(plain, full, repeats, refine * (max(margins) + 2)) if fixed else ({}, {})
         rows = []
         for m in margins:
             ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[m][0]) if bound else (np.nan,) * 2
@@ -120,11 +130,96 @@ def measure(
             rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
             if breakdown:
                 rows.append(_breakdown_row(kt, m))
+            if fixed:
+                rows.append(
+                    f"        without the walker (a lookup of the full run's results): full "
+                    f"{fc['full']:.2f} s, refined {fc[m]:.2f} s ({fc[m] / t[m][0]:.0%} of the real "
+                    f"refined run's {t[m][0]:.2f} s); same points computed: "
+                    f"{'yes' if np.array_equal(fc_computed[m], masks[m]) else 'NO'}"
+                )
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return rows
+
+
+def lookup_kernel(cfg, full, pad: int):
+    """A stand-in for ``pipeline.stages.steps._kernel`` that looks up the walker's results at grid
+    indices -- ``full``'s (an opened full steps store of ``cfg``) inside the grid, and the walker's
+    own, computed here, on a band of ``pad`` points around it (where a tile's halo reaches past the
+    grid's edge) -- and stand-ins for ``pipeline.grids.points_at``/``points`` that hand the kernel
+    grid indices (as floats) instead of coordinates: the steps stage with no walker in it, for
+    :func:`fixed_cost`."""
+    import walker
+    from pipeline import grids
+    from pipeline.stages.steps import capture_for
+
+    names = ("steps", "theta1_end", "dtheta1_end", "fall")
+    ny, nx = full["steps"].shape
+    rows, cols = np.meshgrid(np.arange(-pad, ny + pad), np.arange(-pad, nx + pad), indexing="ij")
+    band = (rows < 0) | (rows >= ny) | (cols < 0) | (cols >= nx)
+    th, dth = grids.points_at(cfg["grid"], rows[band], cols[band])
+    outside = walker.count_steps(
+        th,
+        dth,
+        cfg["gamma"],
+        cfg["steps"]["n_max"],
+        settings=grids.settings(cfg["integrator"]),
+        capture=capture_for(cfg, _attractor_path(cfg)),
+    )
+    tables = []
+    for name, values in zip(names, outside, strict=True):
+        t = np.empty(rows.shape, dtype=full[name].dtype)
+        t[pad : pad + ny, pad : pad + nx] = full[name].values
+        t[band] = values
+        tables.append(t)
+    last = (rows.shape[0] - 1, rows.shape[1] - 1)
+
+    def kernel(cfg, inputs):
+        def look(rows, cols):
+            j = np.clip(np.asarray(rows).astype(np.intp) + pad, 0, last[0])
+            i = np.clip(np.asarray(cols).astype(np.intp) + pad, 0, last[1])
+            return tuple(t[j, i] for t in tables)
+
+        return look
+
+    def points_at(grid, rows, cols):
+        rows, cols = np.broadcast_arrays(np.asarray(rows, float), np.asarray(cols, float))
+        return rows, cols
+
+    def points(grid, window=None):
+        j, i = np.meshgrid(np.arange(float(ny)), np.arange(float(nx)), indexing="ij")
+        if window is not None:
+            j, i = j[window["y"], window["x"]], i[window["y"], window["x"]]
+        return j, i
+
+    return kernel, points_at, points
+
+
+def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
+    """Best wall seconds of each config's steps run (as :func:`best_times`) with the walker replaced
+    by :func:`lookup_kernel` of ``full`` (the pipeline's cost without the kernel's), and each run's
+    ``computed`` grid (to check that refinement computed the same points as with the walker)."""
+    from unittest import mock
+
+    import xarray as xr
+
+    from pipeline import grids
+    from pipeline.stages import steps
+
+    kernel, points_at, points = lookup_kernel(cfgs["full"], full, pad)
+    with (
+        mock.patch.object(steps, "_kernel", kernel),
+        mock.patch.object(grids, "points_at", points_at),
+        mock.patch.object(grids, "points", points),
+    ):
+        best, paths = dict.fromkeys(cfgs, float("inf")), {}
+        for _ in range(repeats):
+            for k, cfg in cfgs.items():
+                (wall, _), paths[k] = run_steps(cfg)
+                best[k] = min(best[k], wall)
+    return best, {k: xr.open_zarr(p)["computed"].values for k, p in paths.items()}
 
 
 def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
@@ -288,6 +383,11 @@ def main(argv=None):
         action="store_true",
         help="a line per refined case: kernel seconds on the edge set, the lattice, the borders, the rest",
     )
+    ap.add_argument(
+        "--fixed-cost",
+        action="store_true",
+        help="a line per refined case: the same runs with the walker replaced by a lookup (pipeline cost)",
+    )
     args = ap.parse_args(argv)
 
     import walker
@@ -318,6 +418,7 @@ def main(argv=None):
             args.repeats,
             args.audit,
             args.breakdown,
+            args.fixed_cost,
         ):
             print(row, flush=True)
 
