@@ -160,3 +160,14 @@ def test_no_root_gives_nan():
     assert all(math.isnan(v) for v in s)
     arr = lin.solve(np.array([-0.3, np.nan]), 0.02, G)
     assert np.isfinite(arr.delta[0]) and np.isnan(arr.delta[1])
+
+
+def test_overflowing_inputs_warn_nothing():
+    # |C| near the float limit overflows C exp(Delta) in the scan (found by the fuzz test): no
+    # RuntimeWarning; the points whose scan overflows before any root get NaN, as before.
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = lin.solve(np.array([1e300, -1e308, 1e200]), np.array([1e300, 1e-3, -1e250]), G)
+    assert out.delta.shape == (3,) and np.isnan(out.delta[1:]).all()
