@@ -119,7 +119,8 @@ def _solve_one(C1, C2, gamma, delta_max, scan):
     nan = (math.nan,) * 7
     if not (math.isfinite(C1) and math.isfinite(C2)):
         return nan
-    # C exp(Delta) overflows only for |C| beyond about 1e290 (delta_max <= 700), far outside the
+    # C exp(Delta) overflows only where |C| exp(delta_max) passes the float range (|C| beyond about
+    # 1e295 at the default delta_max of 30; beyond 1e4 at the largest allowed, 700), far outside the
     # section: the scan's inf and NaN values there bracket no root (numpy's comparisons), so such a
     # point gets NaN or a root found before the overflow, as before, but no RuntimeWarning.
     with np.errstate(over="ignore", invalid="ignore"):
