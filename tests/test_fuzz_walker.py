@@ -106,8 +106,13 @@ def test_integrator_settings(order, tol, h_max, t_max, dt_scan):
         assert str(exc)
 
 
+# Not ``ints``: its int16 edge values are for step counts, and a period of 32767 is valid but makes
+# every Newton iteration 32767 strides and more (minutes: one random seed in three took 130 s).
+periods = st.one_of(st.integers(-3, 40), st.booleans(), st.floats(-2, 5))
+
+
 @settings(max_examples=12, deadline=None)
-@given(gammas, ints)
+@given(gammas, periods)
 def test_periodic_orbit(gamma, period):
     try:
         orb = walker.periodic_orbit(gamma, period)
