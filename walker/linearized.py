@@ -115,20 +115,15 @@ def _scalar(delta, C1, C2, gamma):
     return a * np.cos(delta) - b * np.sin(delta) - c
 
 
+# C exp(Delta) overflows only where |C| exp(delta_max) passes the float range (|C| beyond about
+# 1e295 at the default delta_max of 30; beyond 1e4 at the largest allowed, 700), far outside the
+# section: the scan's inf and NaN values there bracket no root (numpy's comparisons), so such a
+# point gets NaN or a root found before the overflow, as before, but no RuntimeWarning.
+@np.errstate(over="ignore", invalid="ignore")
 def _solve_one(C1, C2, gamma, delta_max, scan):
     nan = (math.nan,) * 7
     if not (math.isfinite(C1) and math.isfinite(C2)):
         return nan
-    # C exp(Delta) overflows only where |C| exp(delta_max) passes the float range (|C| beyond about
-    # 1e295 at the default delta_max of 30; beyond 1e4 at the largest allowed, 700), far outside the
-    # section: the scan's inf and NaN values there bracket no root (numpy's comparisons), so such a
-    # point gets NaN or a root found before the overflow, as before, but no RuntimeWarning.
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _first_root(C1, C2, gamma, delta_max, scan)
-
-
-def _first_root(C1, C2, gamma, delta_max, scan):
-    nan = (math.nan,) * 7
     grid = np.arange(scan, delta_max + 0.5 * scan, scan)
     f = _scalar(grid, C1, C2, gamma)
     th = _terms(grid, C1, C2, gamma)[0]
