@@ -189,10 +189,10 @@ def lookup_kernel(cfg, full, pad: int):
         return rows, cols
 
     def points(grid, window=None):
-        j, i = np.meshgrid(np.arange(float(ny)), np.arange(float(nx)), indexing="ij")
-        if window is not None:
-            j, i = j[window["y"], window["x"]], i[window["y"], window["x"]]
-        return j, i
+        rows, cols = np.arange(float(ny)), np.arange(float(nx))
+        if window is not None:  # as grids.points: the window's axes, then their meshgrid
+            rows, cols = rows[window["y"]], cols[window["x"]]
+        return tuple(np.meshgrid(rows, cols, indexing="ij"))
 
     return kernel, points_at, points
 
@@ -203,8 +203,6 @@ def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
     ``computed`` grid (to check that refinement computed the same points as with the walker)."""
     from unittest import mock
 
-    import xarray as xr
-
     from pipeline import grids
     from pipeline.stages import steps
 
@@ -214,12 +212,8 @@ def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
         mock.patch.object(grids, "points_at", points_at),
         mock.patch.object(grids, "points", points),
     ):
-        best, paths = dict.fromkeys(cfgs, float("inf")), {}
-        for _ in range(repeats):
-            for k, cfg in cfgs.items():
-                (wall, _), paths[k] = run_steps(cfg)
-                best[k] = min(best[k], wall)
-    return best, {k: xr.open_zarr(p)["computed"].values for k, p in paths.items()}
+        t, ds = best_times(cfgs, repeats)
+    return {k: wall for k, (wall, _) in t.items()}, {k: d["computed"].values for k, d in ds.items()}
 
 
 def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
