@@ -32,7 +32,9 @@ a lookup of its results (the full run's, and on a band around the grid where hal
 the pipeline's own cost per run -- template, cost pass, refinement's Python, tile writes,
 completion -- which no faster kernel or smarter refinement reduces; as a fraction of the real
 refined run; and whether the lookup run computed exactly the points the real one did (it must: the
-labels are the same, so refinement takes the same decisions).
+labels are the same, so refinement takes the same decisions). A second line gives the same runs
+with the walker but with tile writes and completion skipped (the store keeps only its template):
+the speedup if storing tiles cost nothing, an upper bound for any faster store.
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
@@ -123,6 +125,7 @@ def measure(
         kt = kernel_times(cfgs["full"], full, masks, max(repeats, 2), parts) if bound or breakdown else {}
         plain = {k: c for k, c in cfgs.items() if k == "full" or k in margins}
         fc, fc_computed = fixed_cost(plain, full, repeats, refine * (max(margins) + 2)) if fixed else ({}, {})
+        unwritten = write_free_times(plain, repeats) if fixed else {}
         rows = []
         for m in margins:
             ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[m][0]) if bound else (np.nan,) * 2
@@ -136,6 +139,11 @@ def measure(
                     f"{fc['full']:.2f} s, refined {fc[m]:.2f} s ({fc[m] / t[m][0]:.0%} of the real "
                     f"refined run's {t[m][0]:.2f} s); same points computed: "
                     f"{'yes' if np.array_equal(fc_computed[m], masks[m]) else 'NO'}"
+                )
+                rows.append(
+                    f"        with the walker but no tile writes and no completion (not a usable run): "
+                    f"full {unwritten['full']:.2f} s, refined {unwritten[m]:.2f} s, "
+                    f"{unwritten['full'] / unwritten[m]:.2f}x"
                 )
             if audit:
                 rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
@@ -214,6 +222,24 @@ def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
     ):
         t, ds = best_times(cfgs, repeats)
     return {k: wall for k, (wall, _) in t.items()}, {k: d["computed"].values for k, d in ds.items()}
+
+
+def write_free_times(cfgs: dict, repeats: int) -> dict:
+    """Best wall seconds of each config's steps run (every config in turn, ``repeats`` rounds) with
+    the walker but with ``pipeline.store.write_tile`` and ``mark_complete`` made no-ops: the store
+    gets its template and nothing else. What the run would take if storing tiles cost nothing -- an
+    upper bound for any faster store, not a usable run."""
+    from unittest import mock
+
+    from pipeline import store
+
+    best = dict.fromkeys(cfgs, float("inf"))
+    noop = lambda *args, **kw: None  # noqa: E731
+    with mock.patch.object(store, "write_tile", noop), mock.patch.object(store, "mark_complete", noop):
+        for _ in range(repeats):
+            for k, cfg in cfgs.items():
+                best[k] = min(best[k], run_steps(cfg)[0][0])
+    return best
 
 
 def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
