@@ -93,18 +93,24 @@ def run_steps(cfg):
     return (wall, cpu), res.path
 
 
-def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
-    """Best wall and best CPU seconds of each config over ``repeats`` rounds, and each one's opened
-    store. Every round runs every config once, in turn, so a slow spell of this shared machine
+def round_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
+    """Best wall and best CPU seconds of each config over ``repeats`` rounds, and each one's store
+    path. Every round runs every config once, in turn, so a slow spell of this shared machine
     lands on all of them alike instead of on one config's block of repeats."""
-    import xarray as xr
-
     best = {k: (float("inf"), float("inf")) for k in cfgs}
     paths = {}
     for _ in range(repeats):
         for k, cfg in cfgs.items():
             t, paths[k] = run_steps(cfg)
             best[k] = (min(best[k][0], t[0]), min(best[k][1], t[1]))
+    return best, paths
+
+
+def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
+    """:func:`round_times`, with each config's store opened (and loaded) instead of its path."""
+    import xarray as xr
+
+    best, paths = round_times(cfgs, repeats)
     return best, {k: xr.open_zarr(p).load() for k, p in paths.items()}
 
 
@@ -225,21 +231,18 @@ def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
 
 
 def write_free_times(cfgs: dict, repeats: int) -> dict:
-    """Best wall seconds of each config's steps run (every config in turn, ``repeats`` rounds) with
-    the walker but with ``pipeline.store.write_tile`` and ``mark_complete`` made no-ops: the store
-    gets its template and nothing else. What the run would take if storing tiles cost nothing -- an
-    upper bound for any faster store, not a usable run."""
+    """Best wall seconds of each config's steps run (as :func:`round_times`) with the walker but
+    with ``pipeline.store.write_tile`` and ``mark_complete`` made no-ops: the store gets its template
+    and nothing else. What the run would take if storing tiles cost nothing -- an upper bound for
+    any faster store, not a usable run."""
     from unittest import mock
 
     from pipeline import store
 
-    best = dict.fromkeys(cfgs, float("inf"))
     noop = lambda *args, **kw: None  # noqa: E731
     with mock.patch.object(store, "write_tile", noop), mock.patch.object(store, "mark_complete", noop):
-        for _ in range(repeats):
-            for k, cfg in cfgs.items():
-                best[k] = min(best[k], run_steps(cfg)[0][0])
-    return best
+        t, _ = round_times(cfgs, repeats)
+    return {k: wall for k, (wall, _) in t.items()}
 
 
 def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
@@ -406,7 +409,8 @@ def main(argv=None):
     ap.add_argument(
         "--fixed-cost",
         action="store_true",
-        help="a line per refined case: the same runs with the walker replaced by a lookup (pipeline cost)",
+        help="lines per refined case: the same runs with the walker replaced by a lookup (pipeline cost), "
+        "and with the walker but no tile writes (a bound for any faster store)",
     )
     args = ap.parse_args(argv)
 
