@@ -137,6 +137,8 @@ class MetricsConf:
     n_preimages: int = 7  # areas of S^-n(D) for n = 1..n_preimages
     n_classes: int = 3  # basin entropy labels: falls after 0..K-1 steps, after >= K steps, in B
     entropy_box: int = 8  # box side (grid points) of the basin entropy
+    alpha_fit: str = "linear"  # shifts alpha is fitted on: the largest linear region of log f, or all
+    alpha_tol: float = 0.25  # relative tolerance of that region (walker.metrics.linear_region)
 
 
 @dataclass
@@ -394,6 +396,7 @@ def _refine_checks(g) -> None:
 
 
 CAPTURE_REGIONS = ("ellipse", "ball")
+ALPHA_FITS = ("linear", "all")
 
 
 def _capture_checks(s) -> None:
@@ -524,6 +527,11 @@ def validate(cfg: DictConfig | Config, *, check_dask: bool = True) -> None:
     _integer("metrics.n_preimages", c["metrics"]["n_preimages"], 0, n_max - 1)
     _integer("metrics.n_classes", c["metrics"]["n_classes"], 0, n_max)
     _integer("metrics.entropy_box", c["metrics"]["entropy_box"], 2)
+    if c["metrics"]["alpha_fit"] not in ALPHA_FITS:
+        _fail("metrics.alpha_fit", " | ".join(ALPHA_FITS), c["metrics"]["alpha_fit"])
+    tol = _number("metrics.alpha_tol", c["metrics"]["alpha_tol"], "a number in (0, 1)")
+    if not 0 < tol < 1:
+        _fail("metrics.alpha_tol", "a number in (0, 1)", c["metrics"]["alpha_tol"])
     f = c["figures"]
     _integer("figures.dpi", f["dpi"], 10, 2400)
     for fmt in f["formats"]:

@@ -139,6 +139,10 @@ def test_refined_store_with_an_audit(tmp_path, plain):
         ("grid.refine_audit=-0.1", "grid.refine_audit"),
         ("metrics.entropy_box=1", "metrics.entropy_box"),
         ("metrics.n_preimages=500", "metrics.n_preimages"),
+        ("metrics.alpha_fit=largest", "metrics.alpha_fit"),
+        ("metrics.alpha_tol=0", "metrics.alpha_tol"),
+        ("metrics.alpha_tol=1.5", "metrics.alpha_tol"),
+        ("metrics.alpha_tol=nan", "metrics.alpha_tol"),
     ],
 )
 def test_new_keys_are_range_checked(override, key):

@@ -67,6 +67,46 @@ def test_uncertainty_exponent_weierstrass():
     assert r.alpha < 0.8
 
 
+def test_linear_region_stops_where_a_power_law_saturates():
+    x = np.log(np.geomspace(1.0, 128.0, 12))
+    y = np.where(x <= x[6], 0.5 * x, 0.5 * x[6] + 0.1 * (x - x[6]))  # slope 0.5, then 0.1
+    assert m.linear_region(x, y) == (0, 6)
+    assert m.linear_region(x, 0.7 * x + 1.0) == (0, 11)  # one straight line: all of it
+    # equally wide regions: the first; and a drift within the tolerance of the first slope stays one
+    assert m.linear_region([0.0, 1.0, 2.0, 3.0, 4.0], [0.0, 1.0, 2.0, 2.1, 2.2]) == (0, 2)
+    assert m.linear_region(x, 0.5 * x + 0.01 * x**2) == (0, 11)
+    assert m.linear_region(x, 0.5 * x + 0.01 * x**2, tol=0.05)[1] < 11
+    for bad in (([0.0], [0.0]), ([0.0, 0.0], [1.0, 2.0]), ([0.0, 1.0], [np.nan, 1.0])):
+        with pytest.raises(ValueError):
+            m.linear_region(*bad)
+    with pytest.raises(ValueError):
+        m.linear_region(x, y, tol=1.0)
+
+
+def test_uncertainty_exponent_of_a_thin_fractal_band_fits_its_scaling_range():
+    # B is thin: a band 256 pixels high whose two edges are one Weierstrass graph (alpha = H = 0.5).
+    # Once a shift makes the graph oscillate by the band's height, f(eps) saturates; a fit over every
+    # shift is bent by that, the fit over the largest linear region is not.
+    lab, dx = weierstrass_labels(0.5)
+    above = lab.astype(bool)
+    band = above & ~np.roll(above, 256, axis=0)
+    ks = m.default_ks(band.shape)
+    every = m.uncertainty_exponent(band, dx, ks)
+    scaling = m.uncertainty_exponent(band, dx, ks, fit_range="linear")
+    assert abs(scaling.alpha - 0.5) < 3 * scaling.stderr + 0.03
+    assert abs(every.alpha - 0.5) > 0.08
+    assert scaling.fit_range[0] == pytest.approx(dx) and scaling.fit_range[1] < every.fit_range[1] / 4
+    # a smooth boundary is one region: the same fit as over every shift
+    _, d = disk(1024)
+    smooth, plain = (
+        m.uncertainty_exponent(d, 1 / 1024, fit_range="linear"),
+        m.uncertainty_exponent(d, 1 / 1024),
+    )
+    assert (smooth.alpha, smooth.fit_range) == (plain.alpha, plain.fit_range)
+    with pytest.raises(ValueError):
+        m.uncertainty_exponent(d, 1 / 1024, fit_range="largest")
+
+
 def test_uncertainty_fraction_simple_and_errors():
     lab = np.zeros((20, 20), dtype=int)
     lab[:, 10:] = 1  # vertical edge between columns 9 and 10

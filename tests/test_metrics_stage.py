@@ -7,11 +7,19 @@ import json
 import math
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from pipeline.stages.metrics import TABLE_COLUMNS, measure, summary, table_rows, write_table
 
-M = {"n_bins": 8, "n_preimages": 3, "n_classes": 2, "entropy_box": 8}
+M = {
+    "n_bins": 8,
+    "n_preimages": 3,
+    "n_classes": 2,
+    "entropy_box": 8,
+    "alpha_fit": "linear",
+    "alpha_tol": 0.25,
+}
 
 
 def _grid(n=128):
@@ -37,6 +45,23 @@ def test_measure_known_areas_and_smooth_boundary():
     shifted = np.roll(steps, 3, axis=1)
     e = measure(shifted, shifted == 50, x, y, "section", 0.011, M)["entropy"]
     assert 0 < e.S_bb <= math.log(2) + 1e-12 and not e.fractal and e.n_boundary_boxes == 4 * 16
+
+
+def test_measure_fits_alpha_on_the_linear_region_unless_told_every_shift():
+    from test_metrics import weierstrass_labels
+
+    lab, dx = weierstrass_labels(0.5, n=1024)
+    above = lab.astype(bool)
+    in_b = above & ~np.roll(above, 192, axis=0)  # a thin band with fractal edges: f(eps) saturates
+    steps = np.where(in_b, 200, 1).astype(np.int16)
+    x = np.arange(1024) * dx
+    r = measure(steps, in_b, x, x, "section", 0.011, M)
+    assert r["fit"].fit_range[1] < r["fit_all"].fit_range[1]  # the saturated shifts are left out
+    assert abs(r["fit"].alpha - 0.5) < abs(r["fit_all"].alpha - 0.5)
+    k0, k1 = r["fit_k"]
+    assert r["fit"].fit_range == pytest.approx((k0 * dx, k1 * dx))
+    every = measure(steps, in_b, x, x, "section", 0.011, {**M, "alpha_fit": "all"})
+    assert every["fit"] is every["fit_all"] and every["fit"].alpha == r["fit_all"].alpha
 
 
 def test_measure_rotated_frame_halves_areas():
@@ -66,6 +91,8 @@ def test_metrics_store_on_smoke_grid_and_table(tmp_path):
         "area_B_err",
         "alpha",
         "alpha_stderr",
+        "alpha_all",
+        "alpha_all_stderr",
         "dimension",
         "S_b",
         "S_bb",

@@ -29,6 +29,8 @@ __all__ = [
     "area_with_error",
     "uncertainty_fraction",
     "uncertainty_exponent",
+    "linear_region",
+    "LINEAR_REGION_TOL",
     "basin_entropy",
     "step_classes",
     "default_ks",
@@ -177,19 +179,62 @@ def default_ks(shape, n=12):
     return np.unique(np.round(np.geomspace(1, kmax, n)).astype(int))
 
 
-def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None):
+#: Relative tolerance of :func:`linear_region` (FractalDimensions.jl's default for the same rule).
+LINEAR_REGION_TOL = 0.25
+
+
+def linear_region(x, y, tol=LINEAR_REGION_TOL):
+    """The largest linear region of the curve ``y(x)`` (``x`` increasing): ``(i0, i1)``, the first
+    and last index of its points (inclusive).
+
+    The sequential rule of Datseris, Kottlarz, Braun and Parlitz (Chaos 33, 102101, 2023;
+    ``LargestLinearRegion`` of FractalDimensions.jl, one point per step): scanning the local slopes
+    ``s_i = (y[i+1] - y[i]) / (x[i+1] - x[i])`` in order, a region goes on while each ``s_i``
+    agrees with the region's first local slope ``s_a`` to the relative tolerance ``tol``
+    (``|s_i - s_a| <= tol max(|s_i|, |s_a|)``); the first ``s_i`` that does not starts a new region
+    at point ``i`` (neighbouring regions share that point). *Largest* means widest in ``x``; of
+    equally wide ones, the first. A power law seen in log-log is one region; where it saturates (a
+    thin set: f(eps) grows more slowly once eps exceeds the set's width) the local slope drifts
+    away and a new region starts. Raises ``ValueError`` for fewer than two points, non-finite
+    values, ``x`` not strictly increasing or ``tol`` outside (0, 1).
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    if x.size != y.size or x.size < 2:
+        raise ValueError("x and y must have the same length, at least 2")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.diff(x) > 0)):
+        raise ValueError("x must be finite and strictly increasing, y finite")
+    if not 0.0 < tol < 1.0:
+        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+    s = np.diff(y) / np.diff(x)
+    starts = [0]
+    for i in range(1, s.size):
+        s0 = s[starts[-1]]
+        if abs(s[i] - s0) > tol * max(abs(s[i]), abs(s0)):
+            starts.append(i)
+    ends = starts[1:] + [x.size - 1]
+    widths = [x[b] - x[a] for a, b in zip(starts, ends, strict=True)]
+    k = int(np.argmax(widths))  # the first of the widest
+    return starts[k], ends[k]
+
+
+def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None, tol=LINEAR_REGION_TOL):
     """Uncertainty exponent alpha of a labelled grid: f(eps) ~ eps^alpha (McDonald et al. 1985).
 
     ``labels``: 2-D array of basin labels; ``dx``: grid spacing (x units; shifts along y use the same
     pixel count, so for dx != dy eps is ``k dx`` in both directions' pixel units); ``ks``: integer
-    shifts (default :func:`default_ks`). ``fit_range``: ``(k_min, k_max)`` in pixels, inclusive;
-    default: all k with f > 0. The fit is ordinary least squares of ``log f`` on ``log eps``; the
-    smallest shifts are dominated by pixelization and the largest by saturation, so for a scan of
-    a real basin choose the interval where the local slope is flat. The box-counting dimension of
-    the boundary is ``2 - alpha`` (phase-space dimension 2).
+    shifts (default :func:`default_ks`). ``fit_range``: which shifts the fit uses, among those with
+    f > 0: ``None`` (default) all of them; ``"linear"`` the largest linear region of log f against
+    log eps (:func:`linear_region` with ``tol``), the scaling range of a real basin, where the
+    smallest shifts may feel the pixels and the largest the saturation of a thin set; or
+    ``(k_min, k_max)`` in pixels, inclusive. The fit is ordinary least squares of ``log f`` on
+    ``log eps``. The box-counting dimension of the boundary is ``2 - alpha`` (phase-space
+    dimension 2).
 
-    **Returns** :class:`UncertaintyFit` ``(alpha, stderr, eps, f, fit_range)``. With fewer than 3
-    fit points ``stderr`` is NaN. Raises ``ValueError`` where ``dx`` is not a positive finite number.
+    **Returns** :class:`UncertaintyFit` ``(alpha, stderr, eps, f, fit_range)``; its ``fit_range``
+    is the ``(eps_min, eps_max)`` of the points used. With fewer than 3 fit points ``stderr`` is
+    NaN. Raises ``ValueError`` where ``dx`` is not a positive finite number or fewer than two shifts
+    with f > 0 are left to fit.
     """
     if not (np.isfinite(dx) and dx > 0):
         raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}")
@@ -198,7 +243,15 @@ def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None):
     f = uncertainty_fraction(labels, ks)
     eps = ks * float(dx)
     sel = f > 0
-    if fit_range is not None:
+    if isinstance(fit_range, str):
+        if fit_range != "linear":
+            raise ValueError(f"fit_range must be None, 'linear' or (k_min, k_max), got {fit_range!r}")
+        if np.count_nonzero(sel) >= 2:
+            idx = np.flatnonzero(sel)
+            a, b = linear_region(np.log(eps[idx]), np.log(f[idx]), tol)
+            sel = np.zeros_like(sel)
+            sel[idx[a : b + 1]] = True
+    elif fit_range is not None:
         sel &= (ks >= fit_range[0]) & (ks <= fit_range[1])
     if np.count_nonzero(sel) < 2:
         raise ValueError("need at least two shifts with f > 0 inside the fit range")

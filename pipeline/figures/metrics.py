@@ -2,10 +2,11 @@
 
 Each store reads: scalars (0-d variables or attrs) ``area_D``, ``area_B`` (section coordinates,
 rad^2/time; optional ``area_D_err``, ``area_B_err``, and ``area_S`` over dim ``n``), ``S_b``, ``S_bb``
-(optional: basin entropies), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``,
-``f_prefactor`` (fit f = f_prefactor * eps ** alpha); dim ``eps`` with ``f_eps`` (fraction of
-eps-uncertain points); dim ``v`` (theta1 - theta1') with ``width_D``, ``width_B`` (widths along
-theta1 + theta1' of D and B at that v).
+(optional: basin entropies), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``
+(optional: ``alpha_all``, ``alpha_all_stderr``, the fit over every shift),
+``f_prefactor`` (fit f = f_prefactor * eps ** alpha; attr ``fit_range``: the eps it was fitted on);
+dim ``eps`` with ``f_eps`` (fraction of eps-uncertain points); dim ``v`` (theta1 - theta1') with
+``width_D``, ``width_B`` (widths along theta1 + theta1' of D and B at that v).
 """
 
 from __future__ import annotations
@@ -58,7 +59,22 @@ def areas_alpha(data):
     ax1.legend(loc="best", fontsize=8)
     alpha = np.array([scalar(d, "alpha") for _, d in st])
     err = np.array([scalar(d, "alpha_stderr", 0.0) for _, d in st])
-    ax2.errorbar(g, alpha, yerr=np.nan_to_num(err), fmt="o-", color="k", capsize=3, label=r"$\alpha$")
+    ax2.errorbar(
+        g, alpha, yerr=np.nan_to_num(err), fmt="o-", color="k", capsize=3, label=r"$\alpha$ (linear region)"
+    )
+    alpha_all = np.array([scalar(d, "alpha_all") for _, d in st])
+    if np.isfinite(alpha_all).any():
+        err_all = np.array([scalar(d, "alpha_all_stderr", 0.0) for _, d in st])
+        ax2.errorbar(
+            g,
+            alpha_all,
+            yerr=np.nan_to_num(err_all),
+            fmt="s--",
+            color="#888888",
+            mfc="none",
+            capsize=2,
+            label=r"$\alpha$ (every shift)",
+        )
     ax2.set_ylabel(r"uncertainty exponent $\alpha$")
     ax2.legend(loc="best", fontsize=8)
     if has_sbb:
@@ -83,7 +99,11 @@ def uncertainty(data):
         alpha, pref = scalar(d, "alpha"), scalar(d, "f_prefactor")
         ax.plot(eps, f, "o", color=c, ms=4, label=rf"$\gamma={g:g}$, $\alpha={alpha:.3f}$")
         if np.isfinite(alpha) and np.isfinite(pref):
-            ax.plot(eps, pref * eps**alpha, "-", color=c, lw=1)
+            # solid over the shifts alpha was fitted on (attr fit_range), dotted beyond them
+            lo, hi = d.attrs.get("fit_range", (eps.min(), eps.max()))
+            inside = (eps >= lo * (1 - 1e-9)) & (eps <= hi * (1 + 1e-9))
+            ax.plot(eps, pref * eps**alpha, ":", color=c, lw=0.8)
+            ax.plot(eps[inside], pref * eps[inside] ** alpha, "-", color=c, lw=1.2)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\varepsilon$")
@@ -120,7 +140,8 @@ SPECS = [
     FigureSpec(
         name="metrics_uncertainty",
         caption="Uncertainty fraction f(eps) of B (points whose fate changes within eps) versus eps, "
-        "log-log, per gamma, with the fitted power law f ~ eps^alpha.",
+        "log-log, per gamma, with the fitted power law f ~ eps^alpha: solid over the shifts it was fitted "
+        "on (the largest linear region of the curve, unless metrics.alpha_fit=all), dotted beyond.",
         needs=NEEDS,
         draw=uncertainty,
     ),

@@ -7,9 +7,12 @@ Per gamma (on the steps store's grid), all from :mod:`walker.metrics`:
   ``|A_h - A_2h|``: ``A_2h`` is the area counted on the every-2nd-point subgrid of the same store
   (same window, spacing 2h; ``walker.metrics.area_with_error`` without extrapolation);
 - the **uncertainty exponent** alpha of the boundary of B (two colours: B / not B; shifts of
-  ``walker.metrics.default_ks`` pixels, least-squares fit of log f on log eps over every shift with
-  f > 0; the fit interval ``fit_range`` in eps and pixels), its standard error and the box-counting
-  dimension ``2 - alpha``;
+  ``walker.metrics.default_ks`` pixels, least-squares fit of log f on log eps over the largest
+  linear region of that curve, ``walker.metrics.linear_region`` with ``metrics.alpha_tol``, or over
+  every shift with f > 0 for ``metrics.alpha_fit=all``; the fit interval ``fit_range`` in eps and
+  ``fit_k`` in pixels), its standard error and the box-counting dimension ``2 - alpha``; and
+  ``alpha_all``, the fit over every shift, whatever ``alpha_fit`` says: B is thin, so f(eps)
+  saturates once eps nears its width, and the difference shows how much that bends the fit;
 - the **basin entropy** S_b and boundary basin entropy S_bb (Daza et al. 2016) on boxes of
   ``metrics.entropy_box`` points, with labels ``walker.metrics.step_classes(steps, in_basin, K)``,
   K = ``metrics.n_classes``: ``k`` = falls after k steps (k = 0..K-1), ``K`` = falls after >= K
@@ -46,6 +49,7 @@ TABLE_COLUMNS = (
     "area_B_err",
     "alpha",
     "alpha_stderr",
+    "alpha_all",
     "dimension",
     "S_b",
     "S_bb",
@@ -81,12 +85,19 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
     a_b, e_b = area(in_b)
     pre = [area(steps >= n + 1) for n in range(1, n_pre + 1)]
     ks = wm.default_ks(in_b.shape)
-    try:
-        fit = wm.uncertainty_exponent(in_b, float(x[1] - x[0]), ks)
-    except ValueError:  # B empty or without boundary on this grid: no exponent
-        f = wm.uncertainty_fraction(in_b, ks)
-        fit = wm.UncertaintyFit(math.nan, math.nan, ks * float(x[1] - x[0]), f, (math.nan, math.nan))
-    ok = fit.f > 0
+    dx = float(x[1] - x[0])
+
+    def exponent(fit_range):
+        try:
+            return wm.uncertainty_exponent(in_b, dx, ks, fit_range=fit_range, tol=float(m["alpha_tol"]))
+        except ValueError:  # B empty or without boundary on this grid: no exponent
+            f = wm.uncertainty_fraction(in_b, ks)
+            return wm.UncertaintyFit(math.nan, math.nan, ks * dx, f, (math.nan, math.nan))
+
+    fit_all = exponent(None)
+    fit = exponent("linear") if m["alpha_fit"] == "linear" else fit_all
+    # the fitted line through the points it was fitted on
+    ok = (fit.eps >= fit.fit_range[0]) & (fit.eps <= fit.fit_range[1])
     pref = (
         float(np.exp(np.mean(np.log(fit.f[ok]) - fit.alpha * np.log(fit.eps[ok]))))
         if ok.any() and math.isfinite(fit.alpha)
@@ -105,6 +116,7 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
         "area_S": np.array([p[0] for p in pre], dtype=float),
         "area_S_err": np.array([p[1] for p in pre], dtype=float),
         "fit": fit,
+        "fit_all": fit_all,
         "fit_k": (int(k_used.min()), int(k_used.max())),
         "f_prefactor": pref,
         "entropy": ent,
@@ -140,8 +152,10 @@ def build(cfg: dict, inputs: dict):
             "area_S_err": ("n", r["area_S_err"], {"units": area_u, "long_name": "error of area_S"}),
             "alpha": v0(fit.alpha, "1", "uncertainty exponent of the boundary of B"),
             "alpha_stderr": v0(fit.stderr, "1", "standard error of alpha (least squares)"),
+            "alpha_all": v0(r["fit_all"].alpha, "1", "alpha fitted on every shift with f > 0"),
+            "alpha_all_stderr": v0(r["fit_all"].stderr, "1", "standard error of alpha_all"),
             "dimension": v0(fit.dimension, "1", "box-counting dimension of the boundary of B, 2 - alpha"),
-            "f_prefactor": v0(r["f_prefactor"], "1", "prefactor of f = prefactor eps^alpha"),
+            "f_prefactor": v0(r["f_prefactor"], "1", "prefactor of f = prefactor eps^alpha (on fit_range)"),
             "f_eps": ("eps", fit.f, {"units": "1", "long_name": "fraction of eps-uncertain points of B"}),
             "S_b": v0(ent.S_b, "nat", "basin entropy (labels: see entropy_classes)"),
             "S_bb": v0(ent.S_bb, "nat", "boundary basin entropy"),
@@ -174,6 +188,8 @@ def build(cfg: dict, inputs: dict):
             "grid_shape": [int(s) for s in ds["steps"].shape],
             "fit_range": list(fit.fit_range),
             "fit_k": list(r["fit_k"]),
+            "alpha_fit": str(cfg["metrics"]["alpha_fit"]),
+            "alpha_tol": float(cfg["metrics"]["alpha_tol"]),
             "error_rule": ERROR_NOTE,
             "entropy_classes": CLASS_NOTE,
             "n_classes": int(cfg["metrics"]["n_classes"]),
@@ -220,7 +236,16 @@ def summary(ds) -> dict:
             out[name] = {
                 str(int(n)): _json_float(a) for n, a in zip(ds["n"].values, ds[name].values, strict=True)
             }
-    for k in ("fit_range", "fit_k", "n_boxes", "n_boundary_boxes", "error_rule", "entropy_classes"):
+    for k in (
+        "fit_range",
+        "fit_k",
+        "alpha_fit",
+        "alpha_tol",
+        "n_boxes",
+        "n_boundary_boxes",
+        "error_rule",
+        "entropy_classes",
+    ):
         if k in ds.attrs:
             out[k] = ds.attrs[k]
     return out
