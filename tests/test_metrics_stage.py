@@ -60,6 +60,11 @@ def test_measure_fits_alpha_on_the_linear_region_unless_told_every_shift():
     assert abs(r["fit"].alpha - 0.5) < abs(r["fit_all"].alpha - 0.5)
     k0, k1 = r["fit_k"]
     assert r["fit"].fit_range == pytest.approx((k0 * dx, k1 * dx))
+    # its grid-convergence error: the same rule on the every-2nd-point subgrid
+    from walker.metrics import uncertainty_exponent
+
+    half = uncertainty_exponent(in_b[::2, ::2], 2 * dx, fit_range="linear")
+    assert r["alpha_grid_err"] == abs(r["fit"].alpha - half.alpha) and 0 < r["alpha_grid_err"] < 0.05
     every = measure(steps, in_b, x, x, "section", 0.011, {**M, "alpha_fit": "all"})
     assert every["fit"] is every["fit_all"] and every["fit"].alpha == r["fit_all"].alpha
 
@@ -70,6 +75,7 @@ def test_measure_rotated_frame_halves_areas():
     r = measure(steps, steps == 50, x, y, "rotated", 0.011, M)
     assert math.isclose(r["area_B"], 0.5)  # du dv / 2
     assert math.isnan(r["fit"].alpha)  # no boundary: no exponent, not an error
+    assert math.isnan(r["alpha_grid_err"])
 
 
 def test_metrics_store_on_smoke_grid_and_table(tmp_path):
@@ -91,6 +97,7 @@ def test_metrics_store_on_smoke_grid_and_table(tmp_path):
         "area_B_err",
         "alpha",
         "alpha_stderr",
+        "alpha_grid_err",
         "alpha_all",
         "alpha_all_stderr",
         "dimension",

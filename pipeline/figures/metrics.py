@@ -132,7 +132,9 @@ SPECS = [
     FigureSpec(
         name="metrics_areas_alpha",
         caption="Areas of the domain D, the basin B (with grid-convergence errors) and S^-n(D) in section "
-        "coordinates (theta1, theta1'), the uncertainty exponent alpha of the boundary of B, and the "
+        "coordinates (theta1, theta1'), the uncertainty exponent alpha of the boundary of B (fitted on the "
+        "largest linear region of log f(eps), and on every shift; error bars: least-squares standard "
+        "errors, the grid-convergence error alpha_grid_err is in the store and the table), and the "
         "(boundary) basin entropy with the ln 2 fractal test, versus gamma.",
         needs=NEEDS,
         draw=areas_alpha,

@@ -10,9 +10,11 @@ Per gamma (on the steps store's grid), all from :mod:`walker.metrics`:
   ``walker.metrics.default_ks`` pixels, least-squares fit of log f on log eps over the largest
   linear region of that curve, ``walker.metrics.linear_region`` with ``metrics.alpha_tol``, or over
   every shift with f > 0 for ``metrics.alpha_fit=all``; the fit interval ``fit_range`` in eps and
-  ``fit_k`` in pixels), its standard error and the box-counting dimension ``2 - alpha``; and
-  ``alpha_all``, the fit over every shift, whatever ``alpha_fit`` says: B is thin, so f(eps)
-  saturates once eps nears its width, and the difference shows how much that bends the fit;
+  ``fit_k`` in pixels), its standard error, the box-counting dimension ``2 - alpha``, its
+  grid-convergence error ``alpha_grid_err = |alpha_h - alpha_2h|`` (the same fit on the
+  every-2nd-point subgrid: shifts of 1 to min(shape)/16 of its points, so eps from 2 dx to the same
+  largest eps), and ``alpha_all``, the fit over every shift whatever ``alpha_fit`` says: B is thin,
+  so f(eps) saturates once eps nears its width, and the difference shows how much that bends it;
 - the **basin entropy** S_b and boundary basin entropy S_bb (Daza et al. 2016) on boxes of
   ``metrics.entropy_box`` points, with labels ``walker.metrics.step_classes(steps, in_basin, K)``,
   K = ``metrics.n_classes``: ``k`` = falls after k steps (k = 0..K-1), ``K`` = falls after >= K
@@ -39,7 +41,10 @@ CLASS_NOTE = (
     "step_classes(steps, in_basin, K): label k = falls after k steps (k = 0..K-1), K = falls after "
     ">= K steps, K + 1 = in B"
 )
-ERROR_NOTE = "area error = |A_h - A_2h|, A_2h counted on the every-2nd-point subgrid of the same grid"
+ERROR_NOTE = (
+    "area error = |A_h - A_2h|, alpha_grid_err = |alpha_h - alpha_2h|: the 2h values from the "
+    "every-2nd-point subgrid of the same grid (alpha: same fit rule, shifts of 1 to min(shape)/16 points)"
+)
 TABLE_COLUMNS = (
     "gamma",
     "grid",
@@ -49,6 +54,7 @@ TABLE_COLUMNS = (
     "area_B_err",
     "alpha",
     "alpha_stderr",
+    "alpha_grid_err",
     "alpha_all",
     "dimension",
     "S_b",
@@ -86,16 +92,22 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
     pre = [area(steps >= n + 1) for n in range(1, n_pre + 1)]
     ks = wm.default_ks(in_b.shape)
     dx = float(x[1] - x[0])
+    fit_range = "linear" if m["alpha_fit"] == "linear" else None
+    tol = float(m["alpha_tol"])
 
     def exponent(fit_range):
         try:
-            return wm.uncertainty_exponent(in_b, dx, ks, fit_range=fit_range, tol=float(m["alpha_tol"]))
+            return wm.uncertainty_exponent(in_b, dx, ks, fit_range=fit_range, tol=tol)
         except ValueError:  # B empty or without boundary on this grid: no exponent
             f = wm.uncertainty_fraction(in_b, ks)
             return wm.UncertaintyFit(math.nan, math.nan, ks * dx, f, (math.nan, math.nan))
 
     fit_all = exponent(None)
-    fit = exponent("linear") if m["alpha_fit"] == "linear" else fit_all
+    fit = exponent(fit_range) if fit_range else fit_all
+    try:  # the same fit on the every-2nd-point subgrid (spacing 2 dx, the same largest eps)
+        alpha_2h = wm.uncertainty_exponent(in_b[::2, ::2], 2 * dx, fit_range=fit_range, tol=tol).alpha
+    except ValueError:  # too small, or no boundary there
+        alpha_2h = math.nan
     # the fitted line through the points it was fitted on
     ok = (fit.eps >= fit.fit_range[0]) & (fit.eps <= fit.fit_range[1])
     pref = (
@@ -117,6 +129,7 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
         "area_S_err": np.array([p[1] for p in pre], dtype=float),
         "fit": fit,
         "fit_all": fit_all,
+        "alpha_grid_err": abs(fit.alpha - alpha_2h),
         "fit_k": (int(k_used.min()), int(k_used.max())),
         "f_prefactor": pref,
         "entropy": ent,
@@ -152,6 +165,11 @@ def build(cfg: dict, inputs: dict):
             "area_S_err": ("n", r["area_S_err"], {"units": area_u, "long_name": "error of area_S"}),
             "alpha": v0(fit.alpha, "1", "uncertainty exponent of the boundary of B"),
             "alpha_stderr": v0(fit.stderr, "1", "standard error of alpha (least squares)"),
+            "alpha_grid_err": v0(
+                r["alpha_grid_err"],
+                "1",
+                "grid-convergence error of alpha, |alpha_h - alpha_2h| (see error_rule)",
+            ),
             "alpha_all": v0(r["fit_all"].alpha, "1", "alpha fitted on every shift with f > 0"),
             "alpha_all_stderr": v0(r["fit_all"].stderr, "1", "standard error of alpha_all"),
             "dimension": v0(fit.dimension, "1", "box-counting dimension of the boundary of B, 2 - alpha"),
