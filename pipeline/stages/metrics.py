@@ -92,7 +92,7 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
     pre = [area(steps >= n + 1) for n in range(1, n_pre + 1)]
     ks = wm.default_ks(in_b.shape)
     dx = float(x[1] - x[0])
-    fit_range = "linear" if m["alpha_fit"] == "linear" else None
+    rule = "linear" if m["alpha_fit"] == "linear" else None  # uncertainty_exponent's fit_range
     tol = float(m["alpha_tol"])
 
     def exponent(fit_range):
@@ -103,9 +103,9 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
             return wm.UncertaintyFit(math.nan, math.nan, ks * dx, f, (math.nan, math.nan))
 
     fit_all = exponent(None)
-    fit = exponent(fit_range) if fit_range else fit_all
+    fit = exponent(rule) if rule else fit_all
     try:  # the same fit on the every-2nd-point subgrid (spacing 2 dx, the same largest eps)
-        alpha_2h = wm.uncertainty_exponent(in_b[::2, ::2], 2 * dx, fit_range=fit_range, tol=tol).alpha
+        alpha_2h = wm.uncertainty_exponent(in_b[::2, ::2], 2 * dx, fit_range=rule, tol=tol).alpha
     except ValueError:  # too small, or no boundary there
         alpha_2h = math.nan
     # the fitted line through the points it was fitted on
