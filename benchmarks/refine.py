@@ -387,7 +387,13 @@ def main(argv=None):
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.0178, 0.019])
     ap.add_argument("--big", type=int, default=2048, help="extra size run at --big-gammas only (0 = none)")
     ap.add_argument("--big-gammas", type=float, nargs="+", default=[0.011, 0.019])
-    ap.add_argument("--chunk", type=int, default=256, help="tile side in both runs (full and refined)")
+    ap.add_argument(
+        "--chunk",
+        type=int,
+        default=256,
+        help="tile side in both runs (full and refined), capped at size/4 so that a grid has at least "
+        "16 tiles",
+    )
     ap.add_argument("--big-chunk", type=int, default=512, help="tile side at --big")
     ap.add_argument("--refine", type=int, default=8)
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
@@ -419,8 +425,8 @@ def main(argv=None):
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), 0.011, 5)  # numba cache
     print(
         f"cores: {os.cpu_count()}, rotated window, refine={args.refine}, margins={args.margins}, "
-        f"capture={'off' if args.no_capture else 'on'}, tiles <= {args.chunk}^2 ({args.big_chunk}^2 at "
-        f"{args.big}^2), best of {args.repeats}"
+        f"capture={'off' if args.no_capture else 'on'}, tiles min({args.chunk}, size/4)^2 "
+        f"({args.big_chunk}^2 at {args.big}^2), best of {args.repeats}"
     )
     print(
         f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
