@@ -29,6 +29,7 @@ __all__ = [
     "area_with_error",
     "uncertainty_fraction",
     "uncertainty_exponent",
+    "fit_uncertainty",
     "linear_region",
     "LINEAR_REGION_TOL",
     "basin_entropy",
@@ -218,6 +219,11 @@ def linear_region(x, y, tol=LINEAR_REGION_TOL):
     return starts[k], ends[k]
 
 
+def _check_dx(dx):
+    if not (np.isfinite(dx) and dx > 0):
+        raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}")
+
+
 def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None, tol=LINEAR_REGION_TOL):
     """Uncertainty exponent alpha of a labelled grid: f(eps) ~ eps^alpha (McDonald et al. 1985).
 
@@ -236,11 +242,19 @@ def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None, tol=LINEAR_REGI
     NaN. Raises ``ValueError`` where ``dx`` is not a positive finite number or fewer than two shifts
     with f > 0 are left to fit.
     """
-    if not (np.isfinite(dx) and dx > 0):
-        raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}")
+    _check_dx(dx)  # before measuring f
     labels = np.asarray(labels)
     ks = default_ks(labels.shape) if ks is None else np.unique(np.asarray(ks, dtype=int))
-    f = uncertainty_fraction(labels, ks)
+    return fit_uncertainty(ks, dx, uncertainty_fraction(labels, ks), fit_range=fit_range, tol=tol)
+
+
+def fit_uncertainty(ks, dx, f, *, fit_range=None, tol=LINEAR_REGION_TOL):
+    """The fit of :func:`uncertainty_exponent` on fractions already measured: ``f`` (from
+    :func:`uncertainty_fraction`) at the increasing integer shifts ``ks``, grid spacing ``dx``;
+    ``fit_range`` and ``tol`` as there. Returns an :class:`UncertaintyFit`; raises the same
+    ``ValueError``s. (Several fits of one grid's f(eps) measure it once.)"""
+    _check_dx(dx)
+    ks, f = np.asarray(ks, dtype=int), np.asarray(f, dtype=float)
     eps = ks * float(dx)
     sel = f > 0
     if isinstance(fit_range, str):

@@ -95,11 +95,12 @@ def measure(steps, in_basin, x, y, frame: str, gamma: float, m: dict) -> dict:
     rule = "linear" if m["alpha_fit"] == "linear" else None  # uncertainty_exponent's fit_range
     tol = float(m["alpha_tol"])
 
+    f = wm.uncertainty_fraction(in_b, ks)  # measured once, fitted twice
+
     def exponent(fit_range):
         try:
-            return wm.uncertainty_exponent(in_b, dx, ks, fit_range=fit_range, tol=tol)
+            return wm.fit_uncertainty(ks, dx, f, fit_range=fit_range, tol=tol)
         except ValueError:  # B empty or without boundary on this grid: no exponent
-            f = wm.uncertainty_fraction(in_b, ks)
             return wm.UncertaintyFit(math.nan, math.nan, ks * dx, f, (math.nan, math.nan))
 
     fit_all = exponent(None)
