@@ -260,9 +260,15 @@ class Runner:
                 log.warning("%s: %d done tiles of %s are damaged: recomputing them", st.name, len(bad), path)
                 store.reopen(path, bad)
         resumed = state == "partial"
-        if resumed:
-            done = store.done_mask(path)
-        else:
+        done = store.done_mask(path) if resumed else np.zeros(tiling.n_tiles, dtype=bool)
+        todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
+        # The cost pass comes before the template's thread starts: beside that thread's Python (zarr,
+        # holding the GIL) it took several times as long (0.03 s alone, 0.13-0.27 s beside it at
+        # 1024^2), and a full grid's costs are timings, which it also disturbed.
+        if st.tile_cost is not None and len(todo) > 1:
+            costs = {ij: float(st.tile_cost(cfg, inputs, tiling.window(*ij))) for ij in todo}
+            todo.sort(key=lambda ij: -costs[ij])
+        if not resumed:
             store.remove(path)
             ds = tiling.dataset
             ds.attrs.update(attrs)
@@ -270,12 +276,7 @@ class Runner:
                 store.create_template(path, ds, tiling.n_tiles)
             else:  # written while the first tiles compute; their writes wait for it
                 start_template(path, ds, tiling.n_tiles)
-            done = np.zeros(tiling.n_tiles, dtype=bool)
-        todo = [(int(i), int(j)) for i, j in zip(*(~done).nonzero(), strict=True)]
         try:
-            if st.tile_cost is not None and len(todo) > 1:
-                costs = {ij: float(st.tile_cost(cfg, inputs, tiling.window(*ij))) for ij in todo}
-                todo.sort(key=lambda ij: -costs[ij])
             self.executor.run(tile_tasks(st.name, cfg, inputs, path, tiling, todo, key))
         finally:
             finish_template(path)
