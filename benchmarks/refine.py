@@ -13,7 +13,9 @@ the two (target <= 0.1 %), the fraction the kernel ran on (``computed``), wall a
 process, all threads: less sensitive to other load on the machine) with the speedups (target
 >= 4x), and whether the end states of the computed points are bit-identical; where points differ, a line
 under the row says how many 8-connected features they form, the largest, and how many touch a
-tile border.
+tile border. With ``--repeats`` of 2 or more, a line gives the wall speedup of each round on its own
+(median and range): the best-of figures pair a full run and a refined run of different rounds, and
+on a machine whose speed drifts by 15 % within minutes (seen here) the two can disagree.
 
 ``kernel`` and ``bound`` (unless ``--no-bound``): the kernel alone (``walker.count_steps``, all
 cores, same capture) on every grid point, over the kernel on just the points the
@@ -93,25 +95,39 @@ def run_steps(cfg):
     return (wall, cpu), res.path
 
 
-def round_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
+def round_times(cfgs: dict, repeats: int, walls: dict | None = None) -> tuple[dict, dict]:
     """Best wall and best CPU seconds of each config over ``repeats`` rounds, and each one's store
     path. Every round runs every config once, in turn, so a slow spell of this shared machine
-    lands on all of them alike instead of on one config's block of repeats."""
+    lands on all of them alike instead of on one config's block of repeats. ``walls``, if given,
+    gets each config's wall seconds of every round, in order."""
     best = {k: (float("inf"), float("inf")) for k in cfgs}
     paths = {}
     for _ in range(repeats):
         for k, cfg in cfgs.items():
             t, paths[k] = run_steps(cfg)
             best[k] = (min(best[k][0], t[0]), min(best[k][1], t[1]))
+            if walls is not None:
+                walls.setdefault(k, []).append(t[0])
     return best, paths
 
 
-def best_times(cfgs: dict, repeats: int) -> tuple[dict, dict]:
+def best_times(cfgs: dict, repeats: int, walls: dict | None = None) -> tuple[dict, dict]:
     """:func:`round_times`, with each config's store opened (and loaded) instead of its path."""
     import xarray as xr
 
-    best, paths = round_times(cfgs, repeats)
+    best, paths = round_times(cfgs, repeats, walls)
     return best, {k: xr.open_zarr(p).load() for k, p in paths.items()}
+
+
+def paired_row(full_walls, ref_walls) -> str:
+    """The wall speedup of each round (the full run over the refined run of the same round, run
+    minutes apart rather than hours): median and range -- how far the best-of figure can be
+    trusted on a machine whose speed drifts."""
+    x = np.asarray(full_walls) / np.asarray(ref_walls)
+    return (
+        f"        wall x round by round ({x.size} rounds): median {np.median(x):.2f}x, "
+        f"range {x.min():.2f}x-{x.max():.2f}x"
+    )
 
 
 def measure(
@@ -124,7 +140,8 @@ def measure(
             cfgs[m] = _cfg(size, chunk, gamma, root, refine, m, capture)
             if audit:
                 cfgs[("audit", m)] = _cfg(size, chunk, gamma, root, refine, m, capture, audit)
-        t, ds = best_times(cfgs, repeats)
+        walls: dict = {}
+        t, ds = best_times(cfgs, repeats, walls)
         full = ds["full"]
         masks = {m: ds[m]["computed"].values for m in margins}
         parts = {m: (refine, cfgs[m]["grid"]["chunk"]) for m in margins} if breakdown else None
@@ -137,6 +154,8 @@ def measure(
             ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[m][0]) if bound else (np.nan,) * 2
             rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], *ks))
             rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
+            if repeats > 1:
+                rows.append(paired_row(walls["full"], walls[m]))
             if breakdown:
                 rows.append(_breakdown_row(kt, m))
             if fixed:
