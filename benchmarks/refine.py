@@ -2,12 +2,14 @@
 
     python benchmarks/refine.py   # 1024^2 (256^2 tiles), 4 gammas; 2048^2 (512^2 tiles): 0.011, 0.019
     python benchmarks/refine.py --sizes 512 --gammas 0.011 --refine 16 --margins 0 --big 0 --no-bound
+    python benchmarks/refine.py --refine 8 16 --margins 0 --big 0 --no-bound --repeats 5
     python benchmarks/refine.py --gammas 0.019 --big 0 --margins 0 --audit 0.01 --no-bound
 
 For each gamma and size, the steps stage runs through the pipeline (dask threads, cores + 1,
 tiles of ``--chunk``, zarr writes, the attractor store for early capture made beforehand and not
 timed) into a temp dir: in full (``grid.refine=1``) and refined (``grid.refine=R``,
-``grid.refine_margin=M`` for each of ``--margins``), all with the same ``steps.capture`` setting.
+``grid.refine_margin=M`` for each R of ``--refine`` and each M of ``--margins``; column ``R/M``), all
+in the same rounds and with the same ``steps.capture`` setting.
 It prints the fraction of grid points whose ``steps``, ``fall`` or ``in_basin`` differ between
 the two (target <= 0.1 %), the fraction the kernel ran on (``computed``), wall and CPU times (this
 process, all threads: less sensitive to other load on the machine) with the speedups (target
@@ -131,47 +133,52 @@ def paired_row(full_walls, ref_walls) -> str:
 
 
 def measure(
-    size, gamma, chunk, refine, margins, capture, bound, repeats, audit=0.0, breakdown=False, fixed=False
+    size, gamma, chunk, refines, margins, capture, bound, repeats, audit=0.0, breakdown=False, fixed=False
 ) -> list[str]:
+    """The rows of one size and gamma: the full run against every refined case ``(R, M)`` of
+    ``refines`` x ``margins``, all run in the same rounds."""
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
+    cases = [(r, m) for r in refines for m in margins]
     try:
         cfgs = {"full": _cfg(size, chunk, gamma, root, 1, 1, capture)}
-        for m in margins:
-            cfgs[m] = _cfg(size, chunk, gamma, root, refine, m, capture)
+        for r, m in cases:
+            cfgs[(r, m)] = _cfg(size, chunk, gamma, root, r, m, capture)
             if audit:
-                cfgs[("audit", m)] = _cfg(size, chunk, gamma, root, refine, m, capture, audit)
+                cfgs[("audit", r, m)] = _cfg(size, chunk, gamma, root, r, m, capture, audit)
         walls: dict = {}
         t, ds = best_times(cfgs, repeats, walls)
         full = ds["full"]
-        masks = {m: ds[m]["computed"].values for m in margins}
-        parts = {m: (refine, cfgs[m]["grid"]["chunk"]) for m in margins} if breakdown else None
+        masks = {c: ds[c]["computed"].values for c in cases}
+        parts = {c: (c[0], cfgs[c]["grid"]["chunk"]) for c in cases} if breakdown else None
         kt = kernel_times(cfgs["full"], full, masks, max(repeats, 2), parts) if bound or breakdown else {}
-        plain = {k: c for k, c in cfgs.items() if k == "full" or k in margins}
-        fc, fc_computed = fixed_cost(plain, full, repeats, refine * (max(margins) + 2)) if fixed else ({}, {})
+        plain = {k: c for k, c in cfgs.items() if k == "full" or k in cases}
+        pad = max(refines) * (max(margins) + 2)
+        fc, fc_computed = fixed_cost(plain, full, repeats, pad) if fixed else ({}, {})
         unwritten = write_free_times(plain, repeats) if fixed else {}
         rows = []
-        for m in margins:
-            ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[m][0]) if bound else (np.nan,) * 2
-            rows.append(_row(size, gamma, m, full, t["full"], ds[m], t[m], *ks))
-            rows += _wrong_features(full, ds[m], cfgs[m]["grid"]["chunk"])
+        for c in cases:
+            ks = (kt["every"][0] / kt["edge"][0], kt["every"][0] / kt[c][0]) if bound else (np.nan,) * 2
+            rows.append(_row(size, gamma, f"{c[0]}/{c[1]}", full, t["full"], ds[c], t[c], *ks))
+            rows += _wrong_features(full, ds[c], cfgs[c]["grid"]["chunk"])
             if repeats > 1:
-                rows.append(paired_row(walls["full"], walls[m]))
+                rows.append(paired_row(walls["full"], walls[c]))
             if breakdown:
-                rows.append(_breakdown_row(kt, m))
+                rows.append(_breakdown_row(kt, c))
             if fixed:
                 rows.append(
                     f"        without the walker (a lookup of the full run's results): full "
-                    f"{fc['full']:.2f} s, refined {fc[m]:.2f} s ({fc[m] / t[m][0]:.0%} of the real "
-                    f"refined run's {t[m][0]:.2f} s); same points computed: "
-                    f"{'yes' if np.array_equal(fc_computed[m], masks[m]) else 'NO'}"
+                    f"{fc['full']:.2f} s, refined {fc[c]:.2f} s ({fc[c] / t[c][0]:.0%} of the real "
+                    f"refined run's {t[c][0]:.2f} s); same points computed: "
+                    f"{'yes' if np.array_equal(fc_computed[c], masks[c]) else 'NO'}"
                 )
                 rows.append(
                     f"        with the walker but no tile writes and no completion (not a usable run): "
-                    f"full {unwritten['full']:.2f} s, refined {unwritten[m]:.2f} s, "
-                    f"{unwritten['full'] / unwritten[m]:.2f}x"
+                    f"full {unwritten['full']:.2f} s, refined {unwritten[c]:.2f} s, "
+                    f"{unwritten['full'] / unwritten[c]:.2f}x"
                 )
             if audit:
-                rows.append(_audit_row(audit, full, ds[m], t["full"], ds[("audit", m)], t[("audit", m)]))
+                a = ("audit", *c)
+                rows.append(_audit_row(audit, full, ds[c], t["full"], ds[a], t[a]))
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return rows
@@ -315,9 +322,9 @@ def excess_parts(edge, computed, refine, chunk) -> dict:
 
 def kernel_times(cfg, full, computed: dict, rounds: int, parts: dict | None = None) -> dict:
     """One timing pass (:func:`kernel_seconds`) over every point, :func:`edge_set` and each grid of
-    ``computed`` (the points a refined run computed, by margin) -- and, where ``parts`` gives
-    ``(refine, chunk)`` for a margin, its :func:`excess_parts` too. Returns ``{key: (seconds,
-    points)}``, keys ``"every"``, ``"edge"``, each margin, and ``(margin, part)``."""
+    ``computed`` (the points a refined run computed, by case ``(R, M)``) -- and, where ``parts`` gives
+    ``(refine, chunk)`` for a case, its :func:`excess_parts` too. Returns ``{key: (seconds,
+    points)}``, keys ``"every"``, ``"edge"``, each case, and ``(case, part)``."""
     edge = edge_set(full)
     sets = {"every": np.ones(edge.shape, bool), "edge": edge, **computed}
     for m, (refine, chunk) in (parts or {}).items():
@@ -327,7 +334,7 @@ def kernel_times(cfg, full, computed: dict, rounds: int, parts: dict | None = No
 
 
 def _breakdown_row(times, m) -> str:
-    """The ``--breakdown`` line of margin ``m``: kernel seconds (points) on every point, the edge
+    """The ``--breakdown`` line of refined case ``m``: kernel seconds (points) on every point, the edge
     set, the points the run computed, and its excess parts."""
     keys = [("every", "every"), ("edge", "edge"), ("computed", m)]
     keys += [(k, (m, k)) for k in ("lattice", "border", "rest")]
@@ -414,7 +421,9 @@ def main(argv=None):
         "16 tiles",
     )
     ap.add_argument("--big-chunk", type=int, default=512, help="tile side at --big")
-    ap.add_argument("--refine", type=int, default=8)
+    ap.add_argument(
+        "--refine", type=int, nargs="+", default=[8], help="grid.refine values (each with every margin)"
+    )
     ap.add_argument("--margins", type=int, nargs="+", default=[0, 1], help="grid.refine_margin values")
     ap.add_argument("--no-capture", action="store_true", help="steps.capture=false in both runs")
     ap.add_argument(
@@ -443,12 +452,12 @@ def main(argv=None):
 
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), 0.011, 5)  # numba cache
     print(
-        f"cores: {os.cpu_count()}, rotated window, refine={args.refine}, margins={args.margins}, "
+        f"cores: {os.cpu_count()}, rotated window, refine (R)={args.refine}, margins (M)={args.margins}, "
         f"capture={'off' if args.no_capture else 'on'}, tiles min({args.chunk}, size/4)^2 "
         f"({args.big_chunk}^2 at {args.big}^2), best of {args.repeats}"
     )
     print(
-        f"{'size':>6} {'gamma':>7} {'margin':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
+        f"{'size':>6} {'gamma':>7} {'R/M':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
         f"{'full s':>7} {'ref s':>7} {'wall x':>7} {'fullcpu':>7} {'refcpu':>7} {'cpu x':>7} "
         f"{'end=':>5} {'in B':>6} {'kernel':>7} {'bound':>7}"
     )
