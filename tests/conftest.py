@@ -7,6 +7,13 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# CI (.ci/run sets CI): the same examples on every run, so a red build is a bug that reproduces,
+# not a new draw; without CI the property tests draw afresh each run (and keep what failed).
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 # tests/reference.py is imported as a plain module by the test files, whatever pytest's import mode.
 sys.path.insert(0, os.path.dirname(__file__))
