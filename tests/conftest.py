@@ -1,4 +1,5 @@
-"""Shared fixtures for the walker tests: reproducible random points of the figure windows."""
+"""Shared test set-up: the CI profile of the property tests, and reproducible random points of the figure
+windows for the walker tests."""
 
 from __future__ import annotations
 
