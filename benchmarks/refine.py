@@ -464,6 +464,10 @@ def main(argv=None):
     runs = [(s, g, args.chunk) for s in args.sizes for g in args.gammas]
     if args.big:
         runs += [(args.big, g, args.big_chunk) for g in args.big_gammas]
+    for size, chunk in sorted({(s, c) for s, _, c in runs}):
+        cap = max(size // 4, 1)
+        if chunk > cap:  # _cfg caps it: say so, since the rows do not show the tiles
+            print(f"note: tiles of {chunk}^2 capped at {cap}^2 for {size}^2 (at least 16 tiles)")
     for size, g, chunk in runs:
         for row in measure(
             size,
