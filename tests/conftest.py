@@ -1,5 +1,4 @@
-"""Shared test set-up: the CI profile of the property tests, and reproducible random points of the figure
-windows for the walker tests."""
+"""Shared fixtures for the walker tests: reproducible random points of the figure windows."""
 
 from __future__ import annotations
 
@@ -8,13 +7,6 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import settings
-
-# CI (.ci/run sets CI): the same examples on every run, so a red build is a bug that reproduces,
-# not a new draw; without CI the property tests draw afresh each run (and keep what failed).
-settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
 
 # tests/reference.py is imported as a plain module by the test files, whatever pytest's import mode.
 sys.path.insert(0, os.path.dirname(__file__))
