@@ -59,10 +59,15 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "wa
 import numpy as np  # noqa: E402
 
 
+def _tile_side(size, chunk) -> int:
+    """The tile side both runs use: ``chunk``, capped at size/4 so that a grid has at least 16 tiles."""
+    return min(chunk, max(size // 4, 1))
+
+
 def _cfg(size, chunk, gamma, root, refine, margin, capture, audit=0.0):
     from pipeline.results import compose
 
-    c = min(chunk, max(size // 4, 1))
+    c = _tile_side(size, chunk)
     return compose(
         [
             "grid=default",
@@ -327,17 +332,17 @@ def kernel_times(cfg, full, computed: dict, rounds: int, parts: dict | None = No
     points)}``, keys ``"every"``, ``"edge"``, each case, and ``(case, part)``."""
     edge = edge_set(full)
     sets = {"every": np.ones(edge.shape, bool), "edge": edge, **computed}
-    for m, (refine, chunk) in (parts or {}).items():
-        sets.update({(m, k): v for k, v in excess_parts(edge, computed[m], refine, chunk).items()})
+    for c, (refine, chunk) in (parts or {}).items():
+        sets.update({(c, k): v for k, v in excess_parts(edge, computed[c], refine, chunk).items()})
     t = kernel_seconds(cfg, sets, rounds)
     return {k: (t[k], int(mask.sum())) for k, mask in sets.items()}
 
 
-def _breakdown_row(times, m) -> str:
-    """The ``--breakdown`` line of refined case ``m``: kernel seconds (points) on every point, the edge
+def _breakdown_row(times, c) -> str:
+    """The ``--breakdown`` line of refined case ``c``: kernel seconds (points) on every point, the edge
     set, the points the run computed, and its excess parts."""
-    keys = [("every", "every"), ("edge", "edge"), ("computed", m)]
-    keys += [(k, (m, k)) for k in ("lattice", "border", "rest")]
+    keys = [("every", "every"), ("edge", "edge"), ("computed", c)]
+    keys += [(k, (c, k)) for k in ("lattice", "border", "rest")]
     part = ", ".join(f"{name} {times[k][0]:.2f} ({times[k][1]:,})" for name, k in keys)
     return f"        kernel s (points): {part}"
 
@@ -465,9 +470,9 @@ def main(argv=None):
     if args.big:
         runs += [(args.big, g, args.big_chunk) for g in args.big_gammas]
     for size, chunk in sorted({(s, c) for s, _, c in runs}):
-        cap = max(size // 4, 1)
-        if chunk > cap:  # _cfg caps it: say so, since the rows do not show the tiles
-            print(f"note: tiles of {chunk}^2 capped at {cap}^2 for {size}^2 (at least 16 tiles)")
+        side = _tile_side(size, chunk)
+        if side < chunk:  # say so: the rows do not show the tiles
+            print(f"note: tiles of {chunk}^2 capped at {side}^2 for {size}^2 (at least 16 tiles)")
     for size, g, chunk in runs:
         for row in measure(
             size,
