@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from .config import ConfigError, register, unknown_key_message, validate
 
-__all__ = ["main", "check", "shape_error", "storage_error"]
+__all__ = ["main", "check", "flags_first", "shape_error", "storage_error"]
 
 log = logging.getLogger("pipeline")
 _CONF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "conf")
@@ -68,6 +68,35 @@ def storage_error(exc: OSError) -> str:
         f"storage error: {name}: {what}{where}; nothing incomplete is trusted: free space or fix the "
         "storage, then rerun the same command to resume"
     ).replace("\n", " ")
+
+
+# Hydra's options that take the next token as their value (hydra._internal.utils.get_args_parser);
+# --info's value is optional and one of these words.
+_VALUED = {"-c", "--cfg", "-p", "--package", "-cp", "--config-path", "-cn", "--config-name"}
+_VALUED |= {"-cd", "--config-dir", "--experimental-rerun"}
+_INFO = {"-i", "--info"}
+_INFO_VALUES = {"all", "config", "defaults", "defaults-tree", "plugins", "searchpath"}
+
+
+def flags_first(args: list[str]) -> list[str]:
+    """``args`` with Hydra's options (and their values) moved before the overrides, the order of
+    each kept: Hydra's parser takes the overrides only as one run, so ``gamma=0.016,0.019 --multirun
+    grid=paper`` (an override after the flag) would stop with "unrecognized arguments". (An
+    override never starts with ``-``: its prefixes are ``+``, ``++`` and ``~``.)"""
+    flags, overrides = [], []
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if not a.startswith("-"):
+            overrides.append(a)
+        else:
+            flags.append(a)
+            nxt = args[i + 1] if i + 1 < len(args) else None
+            if nxt is not None and (a in _VALUED or (a in _INFO and nxt in _INFO_VALUES)):
+                flags.append(nxt)
+                i += 1
+        i += 1
+    return flags + overrides
 
 
 _IN_JOB = False  # True while a job runs: exceptions outside a job are composition errors
@@ -149,8 +178,7 @@ def main(argv: list[str] | None = None) -> int:
 
     os.environ["HYDRA_FULL_ERROR"] = "1"
     register()
-    if argv is not None:
-        sys.argv = [sys.argv[0], *argv]
+    sys.argv = [sys.argv[0], *flags_first(list(sys.argv[1:] if argv is None else argv))]
     try:
         _app()
     except ConfigError as exc:

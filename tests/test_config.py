@@ -7,6 +7,7 @@ import os
 import pytest
 from omegaconf import OmegaConf
 
+from pipeline.cli import flags_first
 from pipeline.config import Config, ConfigError, validate
 from pipeline.testing import run_cli
 
@@ -113,4 +114,31 @@ def test_cli_rejects_bad_input(args, key, tmp_path):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, res.stderr
     assert key in lines[0] and "Traceback" not in res.stderr
+    assert not (tmp_path / "outputs" / "store").exists()
+
+
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["a=1", "--multirun", "b=2"], ["--multirun", "a=1", "b=2"]),
+        (["a=1", "-m", "b=2", "-c", "job", "c=3"], ["-m", "-c", "job", "a=1", "b=2", "c=3"]),
+        (["--config-dir", "d", "a=1"], ["--config-dir", "d", "a=1"]),
+        (["a=1", "--info", "defaults", "b=2"], ["--info", "defaults", "a=1", "b=2"]),
+        (["a=1", "--info", "b=2"], ["--info", "a=1", "b=2"]),  # --info's value is optional
+        (["a=1", "--cfg=job", "b=2"], ["--cfg=job", "a=1", "b=2"]),
+        (["a=1", "+b=2", "~c", "-m"], ["-m", "a=1", "+b=2", "~c"]),
+        ([], []),
+    ],
+)
+def test_flags_first(args, expected):
+    assert flags_first(args) == expected
+
+
+def test_cli_reads_overrides_after_multirun(tmp_path):
+    # Hydra alone stops at the second run of overrides ("unrecognized arguments"); the bad value
+    # after --multirun must reach validation and get its one line.
+    res = run_cli(["grid=smoke", "--multirun", "gamma=0.016", "steps.n_max=0"], tmp_path, timeout=60)
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "steps.n_max" in lines[0], res.stderr
     assert not (tmp_path / "outputs" / "store").exists()
