@@ -76,13 +76,29 @@ _VALUED = {"-c", "--cfg", "-p", "--package", "-cp", "--config-path", "-cn", "--c
 _VALUED |= {"-cd", "--config-dir", "--experimental-rerun"}
 _INFO = {"-i", "--info"}
 _INFO_VALUES = {"all", "config", "defaults", "defaults-tree", "plugins", "searchpath"}
+_SWITCHES = {"-h", "--help", "--hydra-help", "--version", "--resolve", "-r", "--run", "-m", "--multirun"}
+_SWITCHES |= {"-sc", "--shell-completion"}
+
+
+def _check_option(a: str, rest: list[str]) -> None:
+    """ConfigError (one line) for an option Hydra does not know or one missing its value, which
+    Hydra's parser would report under its whole usage text."""
+    name = a.split("=", 1)[0]
+    if name not in _VALUED | _INFO | _SWITCHES:
+        raise ConfigError(
+            f"config error: unknown option {name!r}; overrides are key=value, options are "
+            "--multirun (-m), --cfg job|hydra|all, --info, --help (python -m pipeline --help)"
+        )
+    if name in _VALUED and "=" not in a and (not rest or rest[0].startswith("-")):
+        raise ConfigError(f"config error: option {name} needs a value")
 
 
 def flags_first(args: list[str]) -> list[str]:
     """``args`` with Hydra's options (and their values) moved before the overrides, the order of
     each kept: Hydra's parser takes the overrides only as one run, so ``gamma=0.016,0.019 --multirun
     grid=paper`` (an override after the flag) would stop with "unrecognized arguments". (An
-    override never starts with ``-``: its prefixes are ``+``, ``++`` and ``~``.)"""
+    override never starts with ``-``: its prefixes are ``+``, ``++`` and ``~``.) Raises
+    :class:`ConfigError` for an unknown option or one without its value."""
     flags, overrides = [], []
     i = 0
     while i < len(args):
@@ -90,6 +106,7 @@ def flags_first(args: list[str]) -> list[str]:
         if not a.startswith("-"):
             overrides.append(a)
         else:
+            _check_option(a, args[i + 1 :])
             flags.append(a)
             nxt = args[i + 1] if i + 1 < len(args) else None
             if nxt is not None and (a in _VALUED or (a in _INFO and nxt in _INFO_VALUES)):
@@ -178,8 +195,8 @@ def main(argv: list[str] | None = None) -> int:
 
     os.environ["HYDRA_FULL_ERROR"] = "1"
     register()
-    sys.argv = [sys.argv[0], *flags_first(list(sys.argv[1:] if argv is None else argv))]
     try:
+        sys.argv = [sys.argv[0], *flags_first(list(sys.argv[1:] if argv is None else argv))]
         _app()
     except ConfigError as exc:
         print(str(exc), file=sys.stderr)

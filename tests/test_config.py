@@ -104,6 +104,8 @@ BAD = [
     (["grid=nope"], "grid"),
     (["dask.address=tcp://127.0.0.1:9"], "dask.address"),
     (["output.root=/proc/walkbasin"], "output.root"),
+    (["--bogus", "gamma=0.016"], "--bogus"),  # Hydra's parser: its usage text, then the error
+    (["gamma=0.016", "--cfg"], "--cfg"),
 ]
 
 
