@@ -143,5 +143,11 @@ def settings(integrator: dict):
 def lazy(shape, chunk, dtype):
     """A dask placeholder of ``shape`` chunked by ``chunk``: a template variable (never computed)."""
     import dask.array as da
+    import numpy as np
 
-    return da.zeros(tuple(shape), dtype=dtype, chunks=tuple(chunk))
+    shape, chunk, dtype = tuple(map(int, shape)), tuple(map(int, chunk)), np.dtype(dtype)
+    # Named by what determines it (zeros of that shape, chunks and dtype), as dask's token would be:
+    # dask tokenizes the unnamed array by pickling its chunk function, 2.7 ms per variable, 19 ms
+    # of a steps template's 21 (at the start of every run, before any tile computes).
+    name = f"walkbasin-zeros-{dtype.str}-{'x'.join(map(str, shape))}-{'x'.join(map(str, chunk))}"
+    return da.zeros(shape, dtype=dtype, chunks=chunk, name=name)
