@@ -144,3 +144,11 @@ def test_cli_reads_overrides_after_multirun(tmp_path):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "steps.n_max" in lines[0], res.stderr
     assert not (tmp_path / "outputs" / "store").exists()
+
+
+def test_cli_help_names_the_app_and_its_tasks(tmp_path):
+    res = run_cli(["--help"], tmp_path, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith("walkbasin:")
+    assert "task=basin" in res.stdout and "metrics-table" in res.stdout and "--multirun" in res.stdout
+    assert "grid: default" in res.stdout  # Hydra's list of config groups is still there
