@@ -80,17 +80,25 @@ _SWITCHES = {"-h", "--help", "--hydra-help", "--version", "--resolve", "-r", "--
 _SWITCHES |= {"-sc", "--shell-completion"}
 
 
-def _check_option(a: str, rest: list[str]) -> None:
-    """ConfigError (one line) for an option Hydra does not know or one missing its value, which
-    Hydra's parser would report under its whole usage text."""
-    name = a.split("=", 1)[0]
-    if name not in _VALUED | _INFO | _SWITCHES:
-        raise ConfigError(
-            f"config error: unknown option {name!r}; overrides are key=value, options are "
-            "--multirun (-m), --cfg job|hydra|all, --info, --help (python -m pipeline --help)"
-        )
-    if name in _VALUED and "=" not in a and (not rest or rest[0].startswith("-")):
-        raise ConfigError(f"config error: option {name} needs a value")
+def _option(a: str) -> tuple[str, bool]:
+    """The Hydra option that token ``a`` names, as argparse reads it (``--name=value``, a unique
+    prefix of a long option, a short option with its value attached: ``-cjob``), and whether its
+    value is in the token; ConfigError (one line) for one Hydra does not know, which Hydra's parser
+    would report under its whole usage text."""
+    known = _VALUED | _INFO | _SWITCHES
+    name, attached = (a.split("=", 1)[0], True) if "=" in a else (a, False)
+    if name in known:
+        return name, attached
+    if name.startswith("--"):
+        matches = [k for k in known if k.startswith(name) and k.startswith("--")]
+        if len(matches) == 1:
+            return matches[0], attached
+    elif a[:2] in _VALUED | _INFO and "=" not in a:
+        return a[:2], True
+    raise ConfigError(
+        f"config error: unknown or ambiguous option {name!r}; overrides are key=value, options are "
+        "--multirun (-m), --cfg job|hydra|all, --info, --help (python -m pipeline --help)"
+    )
 
 
 def flags_first(args: list[str]) -> list[str]:
@@ -105,13 +113,19 @@ def flags_first(args: list[str]) -> list[str]:
         a = args[i]
         if not a.startswith("-"):
             overrides.append(a)
-        else:
-            _check_option(a, args[i + 1 :])
-            flags.append(a)
-            nxt = args[i + 1] if i + 1 < len(args) else None
-            if nxt is not None and (a in _VALUED or (a in _INFO and nxt in _INFO_VALUES)):
-                flags.append(nxt)
-                i += 1
+            i += 1
+            continue
+        name, attached = _option(a)
+        flags.append(a)
+        nxt = args[i + 1] if i + 1 < len(args) else None
+        if name in _VALUED and not attached:
+            if nxt is None or nxt.startswith("-"):
+                raise ConfigError(f"config error: option {name} needs a value")
+            flags.append(nxt)
+            i += 1
+        elif name in _INFO and not attached and nxt in _INFO_VALUES:
+            flags.append(nxt)
+            i += 1
         i += 1
     return flags + overrides
 

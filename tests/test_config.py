@@ -129,11 +129,20 @@ def test_cli_rejects_bad_input(args, key, tmp_path):
         (["a=1", "--info", "b=2"], ["--info", "a=1", "b=2"]),  # --info's value is optional
         (["a=1", "--cfg=job", "b=2"], ["--cfg=job", "a=1", "b=2"]),
         (["a=1", "+b=2", "~c", "-m"], ["-m", "a=1", "+b=2", "~c"]),
+        (["a=1", "--multi", "b=2"], ["--multi", "a=1", "b=2"]),  # argparse takes unique prefixes
+        (["a=1", "-cjob", "b=2"], ["-cjob", "a=1", "b=2"]),  # and a short option's value attached
+        (["a=1", "-cd", "conf", "b=2"], ["-cd", "conf", "a=1", "b=2"]),
         ([], []),
     ],
 )
 def test_flags_first(args, expected):
     assert flags_first(args) == expected
+
+
+@pytest.mark.parametrize("args", [["--bogus"], ["a=1", "--cfg"], ["--cfg", "-m"], ["--c"], ["-x"]])
+def test_flags_first_rejects_unknown_or_valueless_options(args):
+    with pytest.raises(ConfigError, match="option"):
+        flags_first(args)
 
 
 def test_cli_reads_overrides_after_multirun(tmp_path):
