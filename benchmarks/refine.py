@@ -38,7 +38,13 @@ completion -- which no faster kernel or smarter refinement reduces; as a fractio
 refined run; and whether the lookup run computed exactly the points the real one did (it must: the
 labels are the same, so refinement takes the same decisions). A second line gives the same runs
 with the walker but with tile writes and completion skipped (the store keeps only its template):
-the speedup if storing tiles cost nothing, an upper bound for any faster store.
+the speedup if storing tiles cost nothing, an upper bound for any faster store. With the bound
+(the default), a third line: the full run's wall over the edge-set kernel's seconds plus the
+lookup run of the full grid (a pipeline that refines nothing: its template, tile writes and
+completion): about the best wall speedup any refinement that computes both sides of every boundary
+could reach through this pipeline on this machine (an estimate, not a proof: it assumes the edge set
+spreads evenly over the cores, and full tiles, whose end states are all real, cost a little more to
+compress than refined ones).
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
@@ -181,6 +187,15 @@ def measure(
                     f"full {unwritten['full']:.2f} s, refined {unwritten[c]:.2f} s, "
                     f"{unwritten['full'] / unwritten[c]:.2f}x"
                 )
+                if bound:
+                    # the kernel on the edge set alone (both sides of every boundary: what any exact
+                    # refinement computes) plus the store of a run that refines nothing
+                    best = kt["edge"][0] + fc["full"]
+                    rows.append(
+                        f"        ceiling: full {t['full'][0]:.2f} s / (edge-set kernel "
+                        f"{kt['edge'][0]:.2f} s + unrefined pipeline {fc['full']:.2f} s) = "
+                        f"{t['full'][0] / best:.2f}x, about the best any exact refinement could do here"
+                    )
             if audit:
                 a = ("audit", *c)
                 rows.append(_audit_row(audit, full, ds[c], t["full"], ds[a], t[a]))
