@@ -39,12 +39,12 @@ refined run; and whether the lookup run computed exactly the points the real one
 labels are the same, so refinement takes the same decisions). A second line gives the same runs
 with the walker but with tile writes and completion skipped (the store keeps only its template):
 the speedup if storing tiles cost nothing, an upper bound for any faster store. With the bound
-(the default), a third line: the full run's wall over the edge-set kernel's seconds plus the
-lookup run of the full grid (a pipeline that refines nothing: its template, tile writes and
-completion): about the best wall speedup any refinement that computes both sides of every boundary
-could reach through this pipeline on this machine (an estimate, not a proof: it assumes the edge set
-spreads evenly over the cores, and full tiles, whose end states are all real, cost a little more to
-compress than refined ones).
+(the default), a third line: the kernel's seconds on every point over those on the edge set,
+each plus the lookup run of the full grid (a pipeline that refines nothing: its template, tile
+writes and completion): about the best wall speedup any refinement that computes both sides of
+every boundary could reach through this pipeline on this machine (an estimate, not a proof: it
+assumes the edge set spreads evenly over the cores, and full tiles, whose end states are all real,
+cost a little more to compress than refined ones).
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
 compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
@@ -188,13 +188,17 @@ def measure(
                     f"{unwritten['full'] / unwritten[c]:.2f}x"
                 )
                 if bound:
-                    # the kernel on the edge set alone (both sides of every boundary: what any exact
-                    # refinement computes) plus the store of a run that refines nothing
-                    best = kt["edge"][0] + fc["full"]
+                    # A full run modelled as the kernel on every point plus the pipeline of a run that
+                    # refines nothing, over the kernel on the edge set alone (both sides of every
+                    # boundary: what any exact refinement computes) plus the same pipeline. Kernel
+                    # seconds from the same interleaved rounds, not against the full run's wall:
+                    # this machine's speed drifts between the phases of the benchmark.
+                    every, edge, pipe = kt["every"][0], kt["edge"][0], fc["full"]
                     rows.append(
-                        f"        ceiling: full {t['full'][0]:.2f} s / (edge-set kernel "
-                        f"{kt['edge'][0]:.2f} s + unrefined pipeline {fc['full']:.2f} s) = "
-                        f"{t['full'][0] / best:.2f}x, about the best any exact refinement could do here"
+                        f"        ceiling: (kernel on every point {every:.2f} s + unrefined pipeline "
+                        f"{pipe:.2f} s) / (edge-set kernel {edge:.2f} s + {pipe:.2f} s) = "
+                        f"{(every + pipe) / (edge + pipe):.2f}x, about the best any exact refinement "
+                        "could do here"
                     )
             if audit:
                 a = ("audit", *c)
