@@ -215,6 +215,15 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(str(exc), file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # Ctrl-C: what was being written is incomplete and never trusted (tiles without their done
+        # mark, stores without complete); the tiles already done are kept and a rerun resumes.
+        print(
+            "interrupted: finished stores and tiles are kept, nothing incomplete is trusted; rerun "
+            "the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
     except (HydraException, OmegaConfBaseException) as exc:
         inner = exc.__cause__ or exc.__context__
         if isinstance(inner, ConfigError):

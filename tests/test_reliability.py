@@ -161,6 +161,36 @@ def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
     assert_same_as_reference(tmp_path / "run", ref)
 
 
+def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
+    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.3")
+    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *ARGS, "output.root=run"],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        # as from a terminal: a child of a background job would otherwise ignore SIGINT
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    steps = str(tmp_path / "run" / "store" / "steps" / "*.zarr")
+    deadline = time.monotonic() + 120
+    while not glob.glob(steps) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # until the template is in place: 16 tiles of 0.3 s are still to run
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err[-3000:]
+    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("[")]  # log lines
+    assert lines == [lines[-1]] and lines[-1].startswith("interrupted:"), err[-3000:]
+    assert "Traceback" not in err
+    assert_nothing_wrong_trusted(tmp_path / "run", ref)
+    again = _run(tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
 # ---- concurrency -----------------------------------------------------------------------------------
 
 
