@@ -114,6 +114,18 @@ def _run_here(tmp_path, caplog, root="run"):
     return _InProcess(out, caplog.text)
 
 
+def _numba_cache(tmp_path) -> str:
+    return os.environ.get("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+
+
+def _popen(args, cwd, env=None, *, out=subprocess.PIPE, err=subprocess.PIPE, **kw):
+    """``python -m pipeline *args`` started in ``cwd`` (not waited for), text output to ``out``/``err``."""
+    full = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
+    return subprocess.Popen(
+        [sys.executable, "-m", "pipeline", *args], cwd=cwd, env=full, stdout=out, stderr=err, text=True, **kw
+    )
+
+
 # ---- crashes ---------------------------------------------------------------------------------------
 
 
@@ -142,15 +154,10 @@ def test_sigkill_at_fault_point_then_rerun(point, tmp_path, ref):
 @pytest.mark.parametrize("seed", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
     rnd = random.Random(seed)
-    env = dict(os.environ, MPLBACKEND="Agg", **{"WALKBASIN_TEST_TILE_DELAY": "0.15"})
-    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+    env = {"WALKBASIN_TEST_TILE_DELAY": "0.15", "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
     for _ in range(2):  # two crashes in a row, each at a random moment
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "pipeline", *ARGS, "output.root=run"],
-            cwd=tmp_path,
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
+        proc = _popen(
+            [*ARGS, "output.root=run"], tmp_path, env, out=subprocess.DEVNULL, err=subprocess.DEVNULL
         )
         time.sleep(rnd.uniform(1.0, 4.0))
         proc.send_signal(signal.SIGKILL)
@@ -162,16 +169,13 @@ def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
 
 
 def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
-    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.3")
-    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pipeline", *ARGS, "output.root=run"],
-        cwd=tmp_path,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-        # as from a terminal: a child of a background job would otherwise ignore SIGINT
+    env = {"WALKBASIN_TEST_TILE_DELAY": "0.3", "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
+    # SIGINT as from a terminal: a child of a background job would otherwise ignore it
+    proc = _popen(
+        [*ARGS, "output.root=run"],
+        tmp_path,
+        env,
+        out=subprocess.DEVNULL,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     steps = str(tmp_path / "run" / "store" / "steps" / "*.zarr")
@@ -192,18 +196,6 @@ def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
 
 
 # ---- concurrency -----------------------------------------------------------------------------------
-
-
-def _popen(args, cwd, env=None):
-    full = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
-    return subprocess.Popen(
-        [sys.executable, "-m", "pipeline", *args],
-        cwd=cwd,
-        env=full,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
 
 
 def test_three_processes_at_once_share_the_work(tmp_path, ref):
