@@ -236,6 +236,7 @@ def metrics_dataset(steps):
             "area_B": ((), in_b.sum() * cell),
             "alpha": ((), alpha),
             "alpha_stderr": ((), 0.02),
+            "alpha_grid_err": ((), 0.03),
             "f_prefactor": ((), 2.0),
             "f_eps": ("eps", 2.0 * eps**alpha),
             "width_D": ("v", in_d.sum(axis=1) * dx),

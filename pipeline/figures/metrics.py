@@ -3,7 +3,8 @@
 Each store reads: scalars (0-d variables or attrs) ``area_D``, ``area_B`` (section coordinates,
 rad^2/time; optional ``area_D_err``, ``area_B_err``, and ``area_S`` over dim ``n``), ``S_b``, ``S_bb``
 (optional: basin entropies), ``alpha`` (uncertainty exponent of the boundary of B), ``alpha_stderr``
-(optional: ``alpha_all``, ``alpha_all_stderr``, the fit over every shift),
+(optional: ``alpha_all``, ``alpha_all_stderr``, the fit over every shift; ``alpha_grid_err``, its
+grid-convergence error),
 ``f_prefactor`` (fit f = f_prefactor * eps ** alpha; attr ``fit_range``: the eps it was fitted on);
 dim ``eps`` with ``f_eps`` (fraction of eps-uncertain points); dim ``v`` (theta1 - theta1') with
 ``width_D``, ``width_B`` (widths along theta1 + theta1' of D and B at that v).
@@ -59,8 +60,30 @@ def areas_alpha(data):
     ax1.legend(loc="best", fontsize=8)
     alpha = np.array([scalar(d, "alpha") for _, d in st])
     err = np.array([scalar(d, "alpha_stderr", 0.0) for _, d in st])
+    grid_err = np.array([scalar(d, "alpha_grid_err", np.nan) for _, d in st])
+    if np.isfinite(grid_err).any():
+        # The fit's standard error alone understates alpha's spread between independent grids
+        # (README: up to 0.02 where it says 0.005-0.009): the wide pale bar adds the
+        # grid-convergence error in quadrature.
+        total = np.hypot(np.nan_to_num(err), np.nan_to_num(grid_err))
+        ax2.errorbar(
+            g,
+            alpha,
+            yerr=total,
+            fmt="none",
+            ecolor="#c8c8c8",
+            elinewidth=5,
+            zorder=0,
+            label=r"$\pm$ stderr $\oplus$ grid error",
+        )
     ax2.errorbar(
-        g, alpha, yerr=np.nan_to_num(err), fmt="o-", color="k", capsize=3, label=r"$\alpha$ (linear region)"
+        g,
+        alpha,
+        yerr=np.nan_to_num(err),
+        fmt="o-",
+        color="k",
+        capsize=3,
+        label=r"$\alpha$ (linear region) $\pm$ stderr",
     )
     alpha_all = np.array([scalar(d, "alpha_all") for _, d in st])
     if np.isfinite(alpha_all).any():
@@ -133,8 +156,9 @@ SPECS = [
         name="metrics_areas_alpha",
         caption="Areas of the domain D, the basin B (with grid-convergence errors) and S^-n(D) in section "
         "coordinates (theta1, theta1'), the uncertainty exponent alpha of the boundary of B (fitted on the "
-        "largest linear region of log f(eps), and on every shift; error bars: least-squares standard "
-        "errors, the grid-convergence error alpha_grid_err is in the store and the table), and the "
+        "largest linear region of log f(eps), and on every shift; error bars with caps: least-squares "
+        "standard errors; wide pale bars: the standard error and the grid-convergence error "
+        "alpha_grid_err in quadrature), and the "
         "(boundary) basin entropy with the ln 2 fractal test, versus gamma.",
         needs=NEEDS,
         draw=areas_alpha,
