@@ -14,7 +14,7 @@ import contextlib
 
 from omegaconf import OmegaConf
 
-__all__ = ["IncompleteStore", "DamagedStore", "compose", "path", "open", "open_path"]
+__all__ = ["IncompleteStore", "DamagedStore", "compose", "command", "path", "open", "open_path"]
 
 _open_builtin = open
 
@@ -92,6 +92,24 @@ def open_path(store_path: str, *, verify: bool = True):
     return xr.open_zarr(store_path)
 
 
+def command(stage: str, gamma: float | None = None, overrides=()) -> str:
+    """The ``python -m pipeline`` command that makes (or finishes) the store of ``stage`` for this
+    config: the same overrides and gamma, and the task or stage list that runs it."""
+    ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
+    keys = {o.lstrip("+~").split("=", 1)[0] for o in ov}
+    from .tasks import BASIN_STAGES
+
+    if stage in BASIN_STAGES and not keys & {"task", "stages"}:
+        ov.append(f"stages=[{stage}]")
+    elif stage == "sweep" and "task" not in keys:
+        ov.append("task=crisis")
+    return " ".join(["python -m pipeline", *ov])
+
+
 def open(stage: str, gamma: float | None = None, overrides=()):  # noqa: A001 - the natural name here
-    """Open the complete store of ``stage`` for the config given by ``overrides`` and ``gamma``."""
-    return open_path(path(stage, gamma, overrides))
+    """Open the complete store of ``stage`` for the config given by ``overrides`` and ``gamma``;
+    :class:`IncompleteStore` (or :class:`DamagedStore`) naming the command that makes it."""
+    try:
+        return open_path(path(stage, gamma, overrides))
+    except IncompleteStore as exc:
+        raise type(exc)(f"{exc} (`{command(stage, gamma, overrides)}`)") from None

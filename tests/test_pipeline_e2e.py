@@ -140,8 +140,15 @@ def test_results_open_from_overrides(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     ds = results.open("steps", gamma=0.011, overrides=["grid=smoke"])
     assert ds["steps"].shape == (32, 32) and ds.attrs["gamma"] == 0.011
-    with pytest.raises(results.IncompleteStore, match="no store"):
+    with pytest.raises(results.IncompleteStore, match="no store") as err:
         results.open("steps", gamma=0.016, overrides=["grid=smoke"])
+    cmd = "python -m pipeline grid=smoke gamma=0.016 stages=[steps]"
+    assert f"(`{cmd}`)" in str(err.value)
+    # the command it names makes exactly that store
+    made = run_cli(cmd.split()[3:], tmp_path)
+    assert made.returncode == 0, made.stderr
+    assert results.open("steps", gamma=0.016, overrides=["grid=smoke"])["steps"].shape == (32, 32)
+    assert results.command("sweep") == "python -m pipeline task=crisis"
 
 
 @pytest.mark.slow
