@@ -95,10 +95,10 @@ def open_path(store_path: str, *, verify: bool = True):
 def command(stage: str, gamma: float | None = None, overrides=()) -> str:
     """The ``python -m pipeline`` command that makes (or finishes) the store of ``stage`` for this
     config: the same overrides and gamma, and the task or stage list that runs it."""
-    ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
-    keys = {o.lstrip("+~").split("=", 1)[0] for o in ov}
     from .tasks import BASIN_STAGES
 
+    ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
+    keys = {o.lstrip("+~").split("=", 1)[0] for o in ov}
     if stage in BASIN_STAGES and not keys & {"task", "stages"}:
         ov.append(f"stages=[{stage}]")
     elif stage == "sweep" and "task" not in keys:
