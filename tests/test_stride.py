@@ -203,6 +203,27 @@ def test_non_finite_input_raises(bad):
         walker.orbit(bad, -0.2, GAMMA, 3)
 
 
+BROADCAST = [(np.full(3, 0.2), -0.2), (0.2, np.full((2, 3), -0.2)), (np.full((2, 1), 0.2), np.full(3, -0.2))]
+
+
+@pytest.mark.parametrize("th, dth", BROADCAST)
+def test_broadcast_inputs_reach_the_kernels_as_plain_arrays(th, dth):
+    """What the drivers hand to numba is not a view of np.broadcast_arrays: numpy flags those
+    "warn on write", and reading the flag (as numba's typeof does) raises its FutureWarning."""
+    import warnings
+
+    from walker.stride import _check_points
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        a, b = _check_points(th, dth)
+        assert a.flags.writeable and b.flags.writeable
+    assert a.shape == b.shape == np.broadcast_shapes(np.shape(th), np.shape(dth))
+    assert np.all(a == 0.2) and np.all(b == -0.2)
+    with pytest.raises(ValueError):
+        _check_points(np.zeros(2), np.zeros(3))
+
+
 @pytest.mark.parametrize("gamma", [0.0, -0.01, 0.1, 0.2, math.nan, math.inf])
 def test_gamma_outside_range_raises(gamma):
     """A slope outside (0, 0.1) raises ValueError."""

@@ -98,7 +98,12 @@ def _check_points(theta1, dtheta1):
         arr = np.asarray(val)
         if arr.dtype.kind not in "biuf":
             raise ValueError(f"{name} must be real numbers, got dtype {arr.dtype}")
-    a, b = np.broadcast_arrays(np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float))
+    a, b = np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float)
+    shape = np.broadcast_shapes(a.shape, b.shape)
+    # Materialized, not np.broadcast_arrays' views: numpy flags those "warn on write", numba's typeof
+    # reads the flag and numpy warns (FutureWarning: a future numpy makes such views read-only,
+    # which numba would type, and compile for, apart).
+    a, b = (x if x.shape == shape else np.broadcast_to(x, shape).copy() for x in (a, b))
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
         raise ValueError("theta1 and dtheta1 must be finite (NaN or inf given)")
     return a, b
