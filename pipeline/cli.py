@@ -78,6 +78,7 @@ _INFO = {"-i", "--info"}
 _INFO_VALUES = {"all", "config", "defaults", "defaults-tree", "plugins", "searchpath"}
 _SWITCHES = {"-h", "--help", "--hydra-help", "--version", "--resolve", "-r", "--run", "-m", "--multirun"}
 _SWITCHES |= {"-sc", "--shell-completion"}
+_KNOWN = _VALUED | _INFO | _SWITCHES
 
 
 def _option(a: str) -> tuple[str, bool]:
@@ -85,12 +86,11 @@ def _option(a: str) -> tuple[str, bool]:
     prefix of a long option, a short option with its value attached: ``-cjob``), and whether its
     value is in the token; ConfigError (one line) for one Hydra does not know, which Hydra's parser
     would report under its whole usage text."""
-    known = _VALUED | _INFO | _SWITCHES
     name, attached = (a.split("=", 1)[0], True) if "=" in a else (a, False)
-    if name in known:
+    if name in _KNOWN:
         return name, attached
     if name.startswith("--"):
-        matches = [k for k in known if k.startswith(name) and k.startswith("--")]
+        matches = [k for k in _KNOWN if k.startswith(name) and k.startswith("--")]
         if len(matches) == 1:
             return matches[0], attached
     elif a[:2] in _VALUED | _INFO and "=" not in a:
