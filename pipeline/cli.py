@@ -16,7 +16,7 @@ from omegaconf import DictConfig
 
 from .config import ConfigError, register, unknown_key_message, validate
 
-__all__ = ["main", "check", "flags_first", "shape_error", "storage_error"]
+__all__ = ["main", "check", "flags_first", "shape_error", "storage_error", "version_line"]
 
 log = logging.getLogger("pipeline")
 _CONF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "conf")
@@ -130,6 +130,23 @@ def flags_first(args: list[str]) -> list[str]:
     return flags + overrides
 
 
+def version_line() -> str:
+    """``walkbasin <version>`` with the walker's source hash (what the result keys depend on) and the
+    versions of the libraries that write and read the results."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    import walker
+
+    def v(dist: str) -> str:
+        try:
+            return version(dist)
+        except PackageNotFoundError:
+            return "not installed"
+
+    libs = ", ".join(f"{d} {v(d)}" for d in ("numba", "numpy", "dask", "xarray", "zarr", "hydra-core"))
+    return f"walkbasin {v('walkbasin')} (walker source {walker.source_version()[:12]}; {libs})"
+
+
 _IN_JOB = False  # True while a job runs: exceptions outside a job are composition errors
 
 
@@ -210,7 +227,11 @@ def main(argv: list[str] | None = None) -> int:
     os.environ["HYDRA_FULL_ERROR"] = "1"
     register()
     try:
-        sys.argv = [sys.argv[0], *flags_first(list(sys.argv[1:] if argv is None else argv))]
+        args = flags_first(list(sys.argv[1:] if argv is None else argv))
+        if any(a.startswith("-") and _option(a)[0] == "--version" for a in args):
+            print(version_line())  # Hydra's own --version prints only Hydra's
+            return 0
+        sys.argv = [sys.argv[0], *args]
         _app()
     except ConfigError as exc:
         print(str(exc), file=sys.stderr)

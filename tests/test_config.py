@@ -161,3 +161,14 @@ def test_cli_help_names_the_app_and_its_tasks(tmp_path):
     assert res.stdout.startswith("walkbasin:")
     assert "task=basin" in res.stdout and "metrics-table" in res.stdout and "--multirun" in res.stdout
     assert "grid: default" in res.stdout  # Hydra's list of config groups is still there
+
+
+def test_cli_version_names_walkbasin(tmp_path):
+    # Hydra's --version prints only "Hydra 1.3.x"; a prefix is an option too (argparse's rule).
+    for args in (["--version"], ["gamma=0.016", "--vers"]):
+        res = run_cli(args, tmp_path, timeout=60)
+        assert res.returncode == 0, res.stderr
+        line = res.stdout.strip()
+        assert line.startswith("walkbasin ") and "walker source " in line and "zarr " in line, line
+        assert "Hydra" not in line
+    assert not (tmp_path / "outputs").exists()
