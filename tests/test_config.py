@@ -8,7 +8,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from pipeline.cli import flags_first
-from pipeline.config import Config, ConfigError, validate
+from pipeline.config import TASKS, Config, ConfigError, validate
 from pipeline.testing import run_cli
 
 
@@ -159,7 +159,11 @@ def test_cli_help_names_the_app_and_its_tasks(tmp_path):
     res = run_cli(["--help"], tmp_path, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stdout.startswith("walkbasin:")
-    assert "task=basin" in res.stdout and "metrics-table" in res.stdout and "--multirun" in res.stdout
+    assert "--multirun" in res.stdout
+    # the header's task list is written by hand in conf/config.yaml: it must name every task there is
+    line = next(ln for ln in res.stdout.splitlines() if ln.startswith("task="))
+    listed = [w.split()[0] for w in line[len("task=") :].split("|")]
+    assert sorted(listed) == sorted(TASKS), line
     assert "grid: default" in res.stdout  # Hydra's list of config groups is still there
 
 
