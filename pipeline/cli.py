@@ -220,7 +220,8 @@ def check(overrides=(), *, check_dask: bool = False):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit status (2 for configuration errors)."""
+    """Run the CLI; returns the exit status (2 for configuration errors). On Ctrl-C it exits the
+    process at once with 130 (after one line), not waiting for tiles still computing."""
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
@@ -244,7 +245,14 @@ def main(argv: list[str] | None = None) -> int:
             "the same command to resume",
             file=sys.stderr,
         )
-        return 130
+        # Now, not after the tiles still computing on dask's threads (interpreter exit joins them:
+        # a tile's time, and a second Ctrl-C there prints a traceback). Killing them is as safe as
+        # SIGKILL, which the crash tests cover at every write; the main thread has unwound its
+        # locks and temp dirs already.
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
     except (HydraException, OmegaConfBaseException) as exc:
         inner = exc.__cause__ or exc.__context__
         if isinstance(inner, ConfigError):

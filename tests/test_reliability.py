@@ -195,6 +195,31 @@ def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
     assert_same_as_reference(tmp_path / "run", ref)
 
 
+def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
+    # Every tile sleeps 120 s: a process that joined its dask threads at exit would take that long.
+    env = {"WALKBASIN_TEST_TILE_DELAY": "120", "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
+    proc = _popen(
+        [*ARGS, "output.root=run"],
+        tmp_path,
+        env,
+        out=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        steps = str(tmp_path / "run" / "store" / "steps" / "*.zarr")
+        deadline = time.monotonic() + 120
+        while not glob.glob(steps) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 130, err[-3000:]
+    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
+    assert_nothing_wrong_trusted(tmp_path / "run", ref)
+
+
 # ---- concurrency -----------------------------------------------------------------------------------
 
 
