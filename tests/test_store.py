@@ -151,12 +151,26 @@ def _stage_template(name, over):
     return t
 
 
+def _native_bools(meta: dict) -> dict:
+    """Zarr metadata with xarray's legacy bool encoding (before 2026.9: int8 values, attr
+    ``dtype: bool``) written as the native bool it stands for: the store keeps one format whatever
+    xarray is installed, and every xarray reads both as bool."""
+    for key, attrs in meta.items():
+        name = key[: -len("/.zattrs")]
+        if key.endswith("/.zattrs") and attrs.get("dtype") == "bool":
+            if meta[f"{name}/.zarray"]["dtype"] == "|i1":
+                del attrs["dtype"]
+                meta[f"{name}/.zarray"]["dtype"] = "|b1"
+    return meta
+
+
 @pytest.mark.parametrize("name, over", _STAGE_TEMPLATES)
 def test_template_is_what_xarray_writes(tmp_path, name, over):
     """create_template writes the arrays itself (one pass on zarr's event loop, not xarray's array by
     array): the metadata of every array and the opened dataset are identical to xarray's
-    ``to_zarr(compute=False)`` of the same dataset, for the stages' templates and the test one; the
-    coordinates' checksums are the sha256 of the values in the stored dtype."""
+    ``to_zarr(compute=False)`` of the same dataset (bools as native bools, as xarray writes them
+    since 2026.9), for the stages' templates and the test one; the coordinates' checksums are the
+    sha256 of the values in the stored dtype."""
     import json
 
     t = _stage_template(name, over)
@@ -169,7 +183,7 @@ def test_template_is_what_xarray_writes(tmp_path, name, over):
         with open(os.path.join(p, ".zmetadata")) as f:
             return json.load(f)["metadata"]
 
-    a, b = meta(ours), meta(ref)
+    a, b = meta(ours), _native_bools(meta(ref))
     sums = a[".zattrs"].pop("checksums")
     assert a == b
     coords = [n for n in ds.variables if ds[n].chunks is None]
