@@ -168,36 +168,11 @@ def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
     assert_same_as_reference(tmp_path / "run", ref)
 
 
-def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
-    env = {"WALKBASIN_TEST_TILE_DELAY": "0.3", "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
-    # SIGINT as from a terminal: a child of a background job would otherwise ignore it
-    proc = _popen(
-        [*ARGS, "output.root=run"],
-        tmp_path,
-        env,
-        out=subprocess.DEVNULL,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    steps = str(tmp_path / "run" / "store" / "steps" / "*.zarr")
-    deadline = time.monotonic() + 120
-    while not glob.glob(steps) and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)  # until the template is in place: 16 tiles of 0.3 s are still to run
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err[-3000:]
-    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("[")]  # log lines
-    assert lines == [lines[-1]] and lines[-1].startswith("interrupted:"), err[-3000:]
-    assert "Traceback" not in err
-    assert_nothing_wrong_trusted(tmp_path / "run", ref)
-    again = _run(tmp_path)
-    assert again.returncode == 0, again.stderr[-3000:]
-    assert statuses(again.stdout)["steps"] == ["resumed"]
-    assert_same_as_reference(tmp_path / "run", ref)
-
-
-def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
-    # Every tile sleeps 120 s: a process that joined its dask threads at exit would take that long.
-    env = {"WALKBASIN_TEST_TILE_DELAY": "120", "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
+def _interrupt_once_templated(tmp_path, delay: float) -> tuple[int, str]:
+    """Run the steps job with every tile sleeping ``delay`` s, SIGINT it once the steps template is in
+    place (as from a terminal: a child of a background job would otherwise ignore it); its exit
+    status and stderr, waited for 60 s at most."""
+    env = {"WALKBASIN_TEST_TILE_DELAY": str(delay), "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
     proc = _popen(
         [*ARGS, "output.root=run"],
         tmp_path,
@@ -215,7 +190,27 @@ def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
     finally:
         proc.kill()
         proc.wait()
-    assert proc.returncode == 130, err[-3000:]
+    return proc.returncode, err
+
+
+def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
+    code, err = _interrupt_once_templated(tmp_path, 0.3)  # 16 tiles of 0.3 s still to run
+    assert code == 130, err[-3000:]
+    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("[")]  # log lines
+    assert lines == [lines[-1]] and lines[-1].startswith("interrupted:"), err[-3000:]
+    assert "Traceback" not in err
+    assert_nothing_wrong_trusted(tmp_path / "run", ref)
+    again = _run(tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
+def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
+    # Every tile sleeps 120 s: a process that joined its dask threads at exit would take that long
+    # (and time out the 60 s wait).
+    code, err = _interrupt_once_templated(tmp_path, 120)
+    assert code == 130, err[-3000:]
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
     assert_nothing_wrong_trusted(tmp_path / "run", ref)
 
