@@ -11,6 +11,7 @@ stores (a run still going, or killed) are refused with a message saying how to f
 from __future__ import annotations
 
 import contextlib
+import shlex
 
 from omegaconf import OmegaConf
 
@@ -94,7 +95,8 @@ def open_path(store_path: str, *, verify: bool = True):
 
 def command(stage: str, gamma: float | None = None, overrides=()) -> str:
     """The ``python -m pipeline`` command that makes (or finishes) the store of ``stage`` for this
-    config: the same overrides and gamma, and the task or stage list that runs it."""
+    config: the same overrides and gamma, and the task or stage list that runs it, each quoted for a
+    POSIX shell where needed (``'stages=[steps]'``)."""
     from .tasks import BASIN_STAGES
 
     ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
@@ -103,7 +105,8 @@ def command(stage: str, gamma: float | None = None, overrides=()) -> str:
         ov.append(f"stages=[{stage}]")
     elif stage == "sweep" and "task" not in keys:
         ov.append("task=crisis")
-    return " ".join(["python -m pipeline", *ov])
+    # quoted where a shell would expand: zsh (macOS's default) refuses an unmatched `[steps]` glob
+    return " ".join(["python -m pipeline", *(shlex.quote(o) for o in ov)])
 
 
 def open(stage: str, gamma: float | None = None, overrides=()):  # noqa: A001 - the natural name here

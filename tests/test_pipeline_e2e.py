@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import os
+import shlex
 import subprocess
 
 import numpy as np
@@ -142,10 +143,10 @@ def test_results_open_from_overrides(tmp_path, monkeypatch):
     assert ds["steps"].shape == (32, 32) and ds.attrs["gamma"] == 0.011
     with pytest.raises(results.IncompleteStore, match="no store") as err:
         results.open("steps", gamma=0.016, overrides=["grid=smoke"])
-    cmd = "python -m pipeline grid=smoke gamma=0.016 stages=[steps]"
+    cmd = "python -m pipeline grid=smoke gamma=0.016 'stages=[steps]'"  # quoted: a glob to zsh
     assert f"(`{cmd}`)" in str(err.value)
-    # the command it names makes exactly that store
-    made = run_cli(cmd.split()[3:], tmp_path)
+    # the command it names makes exactly that store (read as a POSIX shell reads it)
+    made = run_cli(shlex.split(cmd)[3:], tmp_path)
     assert made.returncode == 0, made.stderr
     assert results.open("steps", gamma=0.016, overrides=["grid=smoke"])["steps"].shape == (32, 32)
     assert results.command("sweep") == "python -m pipeline task=crisis"
