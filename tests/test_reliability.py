@@ -168,13 +168,13 @@ def test_sigkill_at_a_random_moment_then_resume(seed, tmp_path, ref):
     assert_same_as_reference(tmp_path / "run", ref)
 
 
-def _interrupt_once_templated(tmp_path, delay: float) -> tuple[int, str]:
-    """Run the steps job with every tile sleeping ``delay`` s, SIGINT it once the steps template is in
-    place (as from a terminal: a child of a background job would otherwise ignore it); its exit
-    status and stderr, waited for 60 s at most."""
+def _interrupt_once_templated(tmp_path, delay: float, extra=()) -> tuple[int, str]:
+    """Run the steps job (plus overrides ``extra``) with every tile sleeping ``delay`` s, SIGINT it
+    once the steps template is in place (as from a terminal: a child of a background job would
+    otherwise ignore it); its exit status and stderr, waited for 60 s at most."""
     env = {"WALKBASIN_TEST_TILE_DELAY": str(delay), "NUMBA_CACHE_DIR": _numba_cache(tmp_path)}
     proc = _popen(
-        [*ARGS, "output.root=run"],
+        [*ARGS, "output.root=run", *extra],
         tmp_path,
         env,
         out=subprocess.DEVNULL,
@@ -213,6 +213,36 @@ def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
     assert code == 130, err[-3000:]
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
     assert_nothing_wrong_trusted(tmp_path / "run", ref)
+
+
+@pytest.mark.slow  # a minute: a cluster, a run to its template, a rerun
+@pytest.mark.cluster
+def test_ctrl_c_on_a_cluster_leaves_it_idle(tmp_path, ref):
+    """Ctrl-C of a run on a dask.distributed cluster: exit 130 with the one line, and the tiles it
+    had queued do not go on running on the workers (the scheduler soon holds no task of it: the
+    client closed in ``tasks.run_task``'s ``finally`` releases them); a rerun on the same cluster
+    resumes and equals the local run."""
+    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.5")  # workers' tiles sleep
+    env.setdefault("NUMBA_CACHE_DIR", _numba_cache(tmp_path))
+    with local_cluster(tmp_path, n_workers=1, nthreads=2, env=env, idle_timeout=120) as (address, _):
+        t0 = time.monotonic()
+        code, err = _interrupt_once_templated(tmp_path, 0, [f"dask.address={address}"])
+        assert code == 130 and time.monotonic() - t0 < 60, err[-3000:]
+        assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
+        assert_nothing_wrong_trusted(tmp_path / "run", ref)
+        from distributed import Client
+
+        with Client(address, timeout="30s") as client:
+            deadline = time.monotonic() + 30
+            # a lambda: cloudpickle sends it by value (the scheduler cannot import this module)
+            tasks = lambda dask_scheduler: len(dask_scheduler.tasks)  # noqa: E731
+            while (left := client.run_on_scheduler(tasks)) and time.monotonic() < deadline:
+                time.sleep(0.2)
+        assert left == 0, f"{left} tasks of the interrupted run still on the scheduler"
+        again = _run(tmp_path, extra=[f"dask.address={address}"])
+        assert again.returncode == 0, again.stderr[-3000:]
+        assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(tmp_path / "run", ref)
 
 
 # ---- concurrency -----------------------------------------------------------------------------------
