@@ -118,6 +118,17 @@ def _numba_cache(tmp_path) -> str:
     return os.environ.get("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
 
 
+def _worker_env(tmp_path, tile_delay: float) -> dict:
+    """The whole environment for a test cluster's processes (``local_cluster(env=...)``), with every
+    tile sleeping ``tile_delay`` s on the workers."""
+    return {
+        **os.environ,
+        "MPLBACKEND": "Agg",
+        "WALKBASIN_TEST_TILE_DELAY": str(tile_delay),
+        "NUMBA_CACHE_DIR": _numba_cache(tmp_path),
+    }
+
+
 def _popen(args, cwd, env=None, *, out=subprocess.PIPE, err=subprocess.PIPE, **kw):
     """``python -m pipeline *args`` started in ``cwd`` (not waited for), text output to ``out``/``err``."""
     full = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
@@ -222,8 +233,7 @@ def test_ctrl_c_on_a_cluster_leaves_it_idle(tmp_path, ref):
     had queued do not go on running on the workers (the scheduler soon holds no task of it: the
     client closed in ``tasks.run_task``'s ``finally`` releases them); a rerun on the same cluster
     resumes and equals the local run."""
-    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.5")  # workers' tiles sleep
-    env.setdefault("NUMBA_CACHE_DIR", _numba_cache(tmp_path))
+    env = _worker_env(tmp_path, 0.5)
     with local_cluster(tmp_path, n_workers=1, nthreads=2, env=env, idle_timeout=120) as (address, _):
         t0 = time.monotonic()
         code, err = _interrupt_once_templated(tmp_path, 0, [f"dask.address={address}"])
@@ -495,8 +505,7 @@ def test_real_full_disk(tmp_path, ref):
 def test_worker_sigkilled_mid_run(tmp_path, ref):
     """Scheduler + 2 workers on 127.0.0.1 (no nanny); one worker is SIGKILLed while tiles run: dask
     reruns its tasks on the other, no tile is lost, and the store equals the local run's."""
-    env = dict(os.environ, MPLBACKEND="Agg", WALKBASIN_TEST_TILE_DELAY="0.4")
-    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
+    env = _worker_env(tmp_path, 0.4)
     with local_cluster(
         tmp_path, n_workers=2, nthreads=1, nanny=False, env=env, memory_limit="1GiB", idle_timeout=120
     ) as (address, workers):
