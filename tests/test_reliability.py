@@ -118,6 +118,15 @@ def _numba_cache(tmp_path) -> str:
     return os.environ.get("NUMBA_CACHE_DIR", str(tmp_path / ".nc"))
 
 
+def _rerun_resumes(tmp_path, ref, extra=()) -> None:
+    """Run ARGS again (plus ``extra``) into ``run``: it must succeed, say ``resumed`` for steps, and
+    leave every store equal to the reference."""
+    again = _run(tmp_path, extra=extra)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert statuses(again.stdout)["steps"] == ["resumed"]
+    assert_same_as_reference(tmp_path / "run", ref)
+
+
 def _worker_env(tmp_path, tile_delay: float) -> dict:
     """The whole environment for a test cluster's processes (``local_cluster(env=...)``), with every
     tile sleeping ``tile_delay`` s on the workers."""
@@ -211,10 +220,7 @@ def test_ctrl_c_gives_one_line_and_a_rerun_resumes(tmp_path, ref):
     assert lines == [lines[-1]] and lines[-1].startswith("interrupted:"), err[-3000:]
     assert "Traceback" not in err
     assert_nothing_wrong_trusted(tmp_path / "run", ref)
-    again = _run(tmp_path)
-    assert again.returncode == 0, again.stderr[-3000:]
-    assert statuses(again.stdout)["steps"] == ["resumed"]
-    assert_same_as_reference(tmp_path / "run", ref)
+    _rerun_resumes(tmp_path, ref)
 
 
 def test_ctrl_c_does_not_wait_for_the_tiles_computing(tmp_path, ref):
@@ -249,10 +255,7 @@ def test_ctrl_c_on_a_cluster_leaves_it_idle(tmp_path, ref):
             while (left := client.run_on_scheduler(tasks)) and time.monotonic() < deadline:
                 time.sleep(0.2)
         assert left == 0, f"{left} tasks of the interrupted run still on the scheduler"
-        again = _run(tmp_path, extra=[f"dask.address={address}"])
-        assert again.returncode == 0, again.stderr[-3000:]
-        assert statuses(again.stdout)["steps"] == ["resumed"]
-    assert_same_as_reference(tmp_path / "run", ref)
+        _rerun_resumes(tmp_path, ref, [f"dask.address={address}"])
 
 
 # ---- concurrency -----------------------------------------------------------------------------------
@@ -462,10 +465,7 @@ def test_enospc_one_line_exit_2_then_resume(tmp_path, ref):
     lines = [ln for ln in full.stderr.splitlines() if ln.strip() and "%|" not in ln and "[" not in ln[:2]]
     assert any("ENOSPC" in ln for ln in lines) and "Traceback" not in full.stderr, full.stderr[-2000:]
     assert_nothing_wrong_trusted(tmp_path / "run", ref)
-    again = _run(tmp_path)
-    assert again.returncode == 0, again.stderr[-3000:]
-    assert statuses(again.stdout)["steps"] == ["resumed"]
-    assert_same_as_reference(tmp_path / "run", ref)
+    _rerun_resumes(tmp_path, ref)
 
 
 def _mount_tmpfs(where, size):
