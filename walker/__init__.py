@@ -1,13 +1,22 @@
-"""walker: the simplest walking model (Garcia et al. 1998, beta -> 0) as fast, verified numerics."""
+"""walker: the simplest walking model (Garcia et al. 1998, beta -> 0) as fast, verified numerics.
 
-import numpy as _np
+Pure numerics on arrays (numpy, scipy, numba; no IO, no dask, no plotting). One module per concept:
+:mod:`~walker.model` (equations, jump T, energy, W^cs), :mod:`~walker.frames` (section and rotated
+coordinates), :mod:`~walker.grid` (grids of starting points), :mod:`~walker.integrate` (Taylor
+integrator, heelstrike location), :mod:`~walker.stride` (S and step counting), :mod:`~walker.capture`,
+:mod:`~walker.capture_regions`, :mod:`~walker.capture_plan` (early capture), :mod:`~walker.refine`
+(boundary refinement of a tile), :mod:`~walker.orbits`, :mod:`~walker.doubling`,
+:mod:`~walker.attractor`, :mod:`~walker.bifurcation`, :mod:`~walker.sweep` (the crisis sweep),
+:mod:`~walker.separatrix`, :mod:`~walker.linearized`, :mod:`~walker.metrics` (areas, uncertainty
+exponent, entropies, widths, distances), :mod:`~walker.paper` (the paper's windows).
+"""
 
 from ._cache_guard import invalidate_stale_kernels as _invalidate_stale_kernels
 from ._cache_guard import source_hash as source_version
 
 _invalidate_stale_kernels()
 
-from . import linearized, metrics
+from . import frames, grid, linearized, metrics, paper, refine, separatrix
 from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
 from .bifurcation import (
     AttractorSweep,
@@ -27,7 +36,10 @@ from .bifurcation import (
     walker_step,
 )
 from .capture import CaptureIndex, capture_index, capture_radius
+from .capture_plan import CapturePlan, plan_capture
 from .capture_regions import OrbitRegions, orbit_regions
+from .doubling import Cascade, PeriodDoubling, flip_function, period_doubling, period_doubling_cascade
+from .frames import from_frame, from_rotated, to_frame, to_rotated
 from .integrate import (
     FALL_BACKWARD,
     FALL_CAUSES,
@@ -37,30 +49,18 @@ from .integrate import (
     FALL_NONE,
     FALL_TIMEOUT,
 )
-from .model import (
-    energy_excess,
-    from_rotated,
-    jump,
-    rhs,
-    section_state,
-    stance_energy,
-    to_rotated,
-    wcu,
-)
+from .model import energy_excess, jump, jump_points, rhs, section_state, stance_energy, wcs, wcu
 from .orbits import (
-    Cascade,
     OrbitBranch,
-    PeriodDoubling,
     PeriodicOrbit,
     continue_orbits,
-    flip_function,
     iterate_map,
     map_jacobian,
-    period_doubling,
-    period_doubling_cascade,
     periodic_orbit,
     short_period_orbit,
 )
+from .refine import AuditSummary, TileResult, audit_summary, refine_tile
+from .separatrix import bisect_separatrix, saddle_branches
 from .stride import (
     DEFAULT_SETTINGS,
     IntegratorSettings,
@@ -70,17 +70,30 @@ from .stride import (
     orbit,
     stride,
 )
-
-
-def wcs(theta1, gamma):
-    """theta1' on W^cs cap T(H) (the exact separatrix ``-2 sin((theta1 - gamma)/2)``), array in/out."""
-    return -2.0 * _np.sin(0.5 * (_np.asarray(theta1, dtype=float) - float(gamma)))
-
+from .sweep import CrisisSweep, crisis_sweep
 
 __all__ = [
     "source_version",
+    "frames",
+    "grid",
     "linearized",
     "metrics",
+    "paper",
+    "refine",
+    "separatrix",
+    "to_frame",
+    "from_frame",
+    "jump_points",
+    "CapturePlan",
+    "plan_capture",
+    "AuditSummary",
+    "TileResult",
+    "audit_summary",
+    "refine_tile",
+    "bisect_separatrix",
+    "saddle_branches",
+    "CrisisSweep",
+    "crisis_sweep",
     "FALL_BACKWARD",
     "FALL_CAUSES",
     "FALL_CONTACT_AWAY",

@@ -17,24 +17,35 @@ __all__ = ["source_hash", "invalidate_stale_kernels"]
 _PKG = os.path.dirname(os.path.abspath(__file__))
 
 
+def _sources() -> list[str]:
+    """walker's ``*.py`` files, its sub-packages' included, sorted by path."""
+    return sorted(glob.glob(os.path.join(_PKG, "**", "*.py"), recursive=True))
+
+
 def source_hash() -> str:
-    """sha256 (hex) over the names and contents of walker's ``*.py`` files."""
+    """sha256 (hex) over the paths (relative to the package) and contents of walker's ``*.py`` files."""
     h = hashlib.sha256()
-    for path in sorted(glob.glob(os.path.join(_PKG, "*.py"))):
-        h.update(os.path.basename(path).encode())
+    for path in _sources():
+        h.update(os.path.relpath(path, _PKG).encode())
         with open(path, "rb") as f:
             h.update(f.read())
     return h.hexdigest()
 
 
-def _cache_dir() -> str:
+def _cache_dirs() -> list[str]:
+    """Where numba keeps the cached kernels of each walker source directory (one per directory)."""
     from numba.core import config
     from numba.core.caching import UserProvidedCacheLocator
 
+    dirs = sorted({os.path.dirname(p) for p in _sources()})
     if config.CACHE_DIR:
-        sub = UserProvidedCacheLocator.get_suitable_cache_subpath(os.path.join(_PKG, "model.py"))
-        return os.path.join(config.CACHE_DIR, sub)
-    return os.path.join(_PKG, "__pycache__")
+        return [
+            os.path.join(
+                config.CACHE_DIR, UserProvidedCacheLocator.get_suitable_cache_subpath(os.path.join(d, "x.py"))
+            )
+            for d in dirs
+        ]
+    return [os.path.join(d, "__pycache__") for d in dirs]
 
 
 def invalidate_stale_kernels() -> bool:
@@ -44,20 +55,21 @@ def invalidate_stale_kernels() -> bool:
     """
     try:
         digest = source_hash()
-        cache = _cache_dir()
-        stamp = os.path.join(cache, "walker-sources.sha256")
+        caches = _cache_dirs()
+        stamp = os.path.join(caches[0], "walker-sources.sha256")
         try:
             with open(stamp) as f:
                 if f.read().strip() == digest:
                     return False
         except OSError:
             pass
-        for path in glob.glob(os.path.join(cache, "*.nbi")) + glob.glob(os.path.join(cache, "*.nbc")):
-            try:
-                os.remove(path)
-            except OSError:
-                pass
-        os.makedirs(cache, exist_ok=True)
+        for cache in caches:
+            for path in glob.glob(os.path.join(cache, "*.nbi")) + glob.glob(os.path.join(cache, "*.nbc")):
+                try:
+                    os.remove(path)
+                except OSError:
+                    pass
+        os.makedirs(caches[0], exist_ok=True)
         tmp = f"{stamp}.{os.getpid()}"
         with open(tmp, "w") as f:
             f.write(digest)

@@ -18,7 +18,8 @@ The stance equation is an inverted pendulum with energy ``E = theta1'^2/2 + cos(
 conserved during a step; the upright saddle ``(gamma, 0)`` has ``E = 1`` and its stable manifold
 (the separatrix W^s, so W^cs = W^s x R^2) is exactly ``theta1' = -2 sin((theta1 - gamma)/2)``.
 
-All functions here are numba-compiled scalar functions usable from other kernels and from Python.
+The scalar functions are numba-compiled, usable from other kernels and from Python; :func:`wcs`,
+:func:`wcu` and :func:`jump_points` take arrays. The frames live in :mod:`walker.frames`.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from .frames import from_rotated, to_rotated
 
 __all__ = [
     "rhs",
@@ -40,6 +43,7 @@ __all__ = [
     "contact_rate",
     "to_rotated",
     "from_rotated",
+    "jump_points",
 ]
 
 
@@ -84,20 +88,19 @@ def energy_excess(theta1, dtheta1, gamma):
     return 0.5 * dtheta1 * dtheta1 - 2.0 * s * s
 
 
-@njit(cache=True, nogil=True)
 def wcs(theta1, gamma):
-    """theta1' on the stable manifold of the saddle (W^cs cap T(H)): ``-2 sin((theta1 - gamma)/2)``.
+    """theta1' on the stable manifold of the saddle (W^cs cap T(H)): ``-2 sin((theta1 - gamma)/2)``
+    (rad per unit of sqrt(l/g); numpy, scalars or arrays).
 
     Exact for ``|theta1 - gamma| < pi``; on T(H) (theta1 > gamma) it is the separatrix between
     falling backward (below it, |theta1'| smaller) and passing over the upright position.
     """
-    return -2.0 * math.sin(0.5 * (theta1 - gamma))
+    return -2.0 * np.sin(0.5 * (np.asarray(theta1, dtype=float) - float(gamma)))
 
 
-@njit(cache=True, nogil=True)
 def wcu(theta1, gamma):
     """theta1' on the unstable manifold of the saddle (W^cu): ``+2 sin((theta1 - gamma)/2)``."""
-    return 2.0 * math.sin(0.5 * (theta1 - gamma))
+    return 2.0 * np.sin(0.5 * (np.asarray(theta1, dtype=float) - float(gamma)))
 
 
 @njit(cache=True, nogil=True)
@@ -112,15 +115,19 @@ def contact_rate(dtheta1, dtheta2):
     return 2.0 * dtheta1 - dtheta2
 
 
-def to_rotated(theta1, dtheta1):
-    """Rotated figure frame of the paper: returns ``(u, v) = (theta1 + theta1', theta1 - theta1')``."""
-    theta1 = np.asarray(theta1, dtype=float)
-    dtheta1 = np.asarray(dtheta1, dtype=float)
-    return theta1 + dtheta1, theta1 - dtheta1
+@njit(cache=True, nogil=True)
+def _jump_many(theta1, dtheta1, out1, out2):
+    for i in range(theta1.size):
+        a, b, _, _ = jump(theta1[i], dtheta1[i])
+        out1[i] = a
+        out2[i] = b
 
 
-def from_rotated(u, v):
-    """Inverse of :func:`to_rotated`: returns ``(theta1, theta1') = ((u + v)/2, (u - v)/2)``."""
-    u = np.asarray(u, dtype=float)
-    v = np.asarray(v, dtype=float)
-    return 0.5 * (u + v), 0.5 * (u - v)
+def jump_points(theta1_minus, dtheta1_minus):
+    """:func:`jump` on arrays: the post-impact ``(theta1+, theta1'+)`` on T(H) of heelstrike points
+    ``(theta1-, theta1'-)`` (rad, rad per sqrt(l/g)); arrays broadcast together."""
+    a, b = np.broadcast_arrays(np.asarray(theta1_minus, dtype=float), np.asarray(dtheta1_minus, dtype=float))
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    o1, o2 = np.empty(fa.size), np.empty(fa.size)
+    _jump_many(fa, fb, o1, o2)
+    return o1.reshape(a.shape), o2.reshape(a.shape)
