@@ -1,0 +1,71 @@
+"""The configuration: schema (with each field's check and documentation), presets, validation,
+Hydra composition and the preflight probes.
+
+Lowest layer of the pipeline: it imports only :mod:`walker` (for the paper's windows and the
+integrator settings) and Hydra/OmegaConf.
+"""
+
+from .checks import ConfigError, suggestion
+from .compose import compose, compose_plain, register, shape_error
+from .grids import load_grid, relevant_grid, with_overrides
+from .keys import known_keys, unknown_key_message
+from .presets import CONF_DIR, known_grids, known_presets
+from .schema import (
+    BASIN_STAGES,
+    FRAMES,
+    TASKS,
+    AttractorConf,
+    Config,
+    DaskConf,
+    ExperimentConf,
+    FiguresConf,
+    GridConf,
+    IntegratorConf,
+    LinearizedConf,
+    ManifoldsConf,
+    MetricsConf,
+    OutputConf,
+    PreimageConf,
+    StepsConf,
+    SweepConf,
+    integrator_settings,
+)
+from .validate import schema_fields, to_plain, validate
+
+__all__ = [
+    "ConfigError",
+    "CONF_DIR",
+    "TASKS",
+    "BASIN_STAGES",
+    "FRAMES",
+    "Config",
+    "GridConf",
+    "StepsConf",
+    "IntegratorConf",
+    "OutputConf",
+    "DaskConf",
+    "AttractorConf",
+    "PreimageConf",
+    "LinearizedConf",
+    "ManifoldsConf",
+    "MetricsConf",
+    "SweepConf",
+    "FiguresConf",
+    "ExperimentConf",
+    "compose",
+    "compose_plain",
+    "register",
+    "shape_error",
+    "load_grid",
+    "relevant_grid",
+    "with_overrides",
+    "known_keys",
+    "known_grids",
+    "known_presets",
+    "suggestion",
+    "unknown_key_message",
+    "integrator_settings",
+    "schema_fields",
+    "to_plain",
+    "validate",
+]

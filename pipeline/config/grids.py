@@ -1,0 +1,88 @@
+"""Grid presets as configs, and the geometry of a grid config (thin adapters over :mod:`walker.grid`).
+
+A grid config is the plain-dict ``grid`` section (:class:`~pipeline.config.schema.GridConf`): a
+frame, its window (``u``/``v`` or ``theta1``/``dtheta1``), ``shape``, ``chunk`` and refinement.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import walker.grid as wgrid
+
+from .presets import known_grids, preset_path
+from .schema import GridConf
+
+__all__ = ["load_grid", "with_overrides", "relevant_grid", "window", "axes", "points", "points_at"]
+
+
+def load_grid(name: str) -> dict:
+    """The grid preset ``name`` merged over the schema defaults, as a plain dict."""
+    from omegaconf import OmegaConf
+
+    path = preset_path("grid", name)
+    if not path.exists():
+        raise KeyError(f"unknown grid preset {name!r}; known: {', '.join(known_grids())}")
+    merged = OmegaConf.merge(OmegaConf.structured(GridConf), _preset(path))
+    return OmegaConf.to_container(merged, resolve=True)
+
+
+def _preset(path):
+    """A preset file with its own defaults list (``defaults: [other]``) resolved."""
+    from omegaconf import OmegaConf
+
+    node = OmegaConf.load(path)
+    base = [d for d in node.pop("defaults", []) if d != "_self_"]
+    return OmegaConf.merge(*(_preset(preset_path("grid", b)) for b in base), node)
+
+
+def with_overrides(cfg: dict, gamma: float | None = None, grid: str | None = None) -> dict:
+    """A copy of the plain config with another gamma and/or grid preset.
+
+    ``experiment.grid_override`` (a preset name) keeps each preset's frame and window but takes the
+    override's ``shape`` and ``chunk``: the paper preset on tiny grids, same pictures, coarser.
+    """
+    out = copy.deepcopy(cfg)
+    if gamma is not None:
+        out["gamma"] = float(gamma)
+    if grid is not None:
+        out["grid"] = load_grid(grid)
+        override = cfg["experiment"]["grid_override"]
+        if override:
+            small = load_grid(override)
+            out["grid"].update(shape=small["shape"], chunk=small["chunk"])
+    return out
+
+
+def relevant_grid(grid: dict) -> dict:
+    """The grid config without the keys that do not change the grid: the window keys of the other
+    frame, ``refine_margin`` and ``refine_audit`` when refinement is off (``refine == 1``), and
+    ``refine_audit`` when there is no audit (0: so keys made before the key existed stay valid)."""
+    unused = ("theta1", "dtheta1") if grid["frame"] == "rotated" else ("u", "v")
+    if grid.get("refine", 1) == 1:
+        unused += ("refine_margin", "refine_audit")
+    elif not grid.get("refine_audit", 0.0):
+        unused += ("refine_audit",)
+    return {k: v for k, v in grid.items() if k not in unused}
+
+
+def window(grid: dict) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``((x_low, x_high), (y_low, y_high))`` of the grid in its frame."""
+    if grid["frame"] == "rotated":
+        return tuple(grid["u"]), tuple(grid["v"])
+    return tuple(grid["theta1"]), tuple(grid["dtheta1"])
+
+
+def axes(grid: dict):
+    """Cell-centre axes ``(x, y)`` of a grid config (``walker.grid.axes``)."""
+    return wgrid.axes(*window(grid), grid["shape"])
+
+
+def points(grid: dict, window_: dict | None = None):
+    """``(theta1, theta1')`` of the grid points, 2-D, inside ``window_`` (dim -> slice)."""
+    return wgrid.points(grid["frame"], *window(grid), grid["shape"], window_)
+
+
+def points_at(grid: dict, rows, cols):
+    """``(theta1, theta1')`` at integer grid indices (``walker.grid.points_at``)."""
+    return wgrid.points_at(grid["frame"], *window(grid), grid["shape"], rows, cols)

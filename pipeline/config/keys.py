@@ -1,0 +1,42 @@
+"""The schema's key names: listing them, and one line for a key, group or value that is not one
+("did you mean ...", by :mod:`difflib`)."""
+
+from __future__ import annotations
+
+from functools import cache
+
+from .checks import suggestion
+
+__all__ = ["known_keys", "unknown_key_message"]
+
+
+@cache
+def _tree() -> dict:
+    from omegaconf import OmegaConf
+
+    from .schema import Config
+
+    return OmegaConf.to_container(OmegaConf.structured(Config))
+
+
+def known_keys(prefix: str = "") -> list[str]:
+    """The schema's keys under the dotted ``prefix`` ("" = top level), sorted."""
+    node = _tree()
+    for part in [p for p in prefix.split(".") if p]:
+        node = node.get(part) if isinstance(node, dict) else None
+    return sorted(node) if isinstance(node, dict) else []
+
+
+def unknown_key_message(dotted: str) -> str:
+    """One line for an unknown key: the key, the closest known one, and the keys allowed next to it."""
+    parent, _, leaf = dotted.rpartition(".")
+    allowed = known_keys(parent)
+    where = f"under {parent!r}" if parent else "at the top level"
+    hint = suggestion(leaf, allowed)
+    if not parent and leaf in _GROUPS_NEEDING_PLUS:
+        hint = f"; a config group that is not in the defaults is selected with a plus: +{leaf}=NAME"
+    return f"config error: unknown key {dotted!r}{hint}; keys allowed {where}: {', '.join(allowed)}"
+
+
+# Groups of conf/ with no default: Hydra selects them only as +group=name.
+_GROUPS_NEEDING_PLUS = ("experiment",)
