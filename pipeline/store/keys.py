@@ -1,9 +1,9 @@
-"""Artifact keys: sha256 of what a stage reads, the keys of its inputs and the code that computes it.
+"""Store keys: sha256 of what a stage reads, the keys of its inputs and the code that computes it.
 
 Why our own code version: numba's cache is per source file and says nothing about what changed in
 the numerics, so the key hashes the text of every module of ``walker/`` plus the stage module and the
-pipeline modules it names in ``Stage.code_files`` (:mod:`pipeline.refine` for steps). A change to a
-docstring of walker recomputes; that is the price of never reusing stale numbers.
+pipeline modules it names in ``Stage.code_files``. A change to a docstring of walker recomputes;
+that is the price of never reusing stale numbers.
 The key is a deterministic JSON dump (sorted keys) hashed with sha256, as pangeo-forge does.
 """
 

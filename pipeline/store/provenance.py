@@ -1,0 +1,45 @@
+"""The provenance every store carries (data contract): what was read, its hash, code and versions."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import functools
+import hashlib
+import json
+from importlib import metadata
+
+from .keys import SCHEMA_VERSION
+
+__all__ = ["PACKAGES", "versions", "provenance"]
+
+# The distributions whose versions a result depends on (stored with every store, printed by
+# ``walkbasin --version``).
+PACKAGES = ("walkbasin", "numpy", "numba", "scipy", "dask", "distributed", "xarray", "zarr", "hydra-core")
+
+
+@functools.cache
+def versions() -> dict:
+    """``{package: version}`` of :data:`PACKAGES` ("not installed" where missing)."""
+    out = {}
+    for p in PACKAGES:
+        try:
+            out[p] = metadata.version(p)
+        except metadata.PackageNotFoundError:
+            out[p] = "not installed"
+    return out
+
+
+def provenance(stage: str, gamma, config_yaml: str, key: str, code: str) -> dict:
+    """The attrs every store carries (data contract): what was read, its hash, code and versions."""
+    return {
+        "stage": stage,
+        "gamma": float(gamma) if gamma is not None else "all",
+        "config_yaml": config_yaml,
+        "config_sha256": hashlib.sha256(config_yaml.encode()).hexdigest(),
+        "cache_key": key,
+        "code_version": code,
+        "package_versions": json.dumps(versions(), sort_keys=True),
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "schema_version": SCHEMA_VERSION,
+        "complete": False,
+    }
