@@ -1,24 +1,12 @@
 """walkbasin's pipeline: Hydra sweeps, dask tiles, cached and resumable zarr results.
 
-Run it with ``python -m pipeline`` (see README); reopen results with :func:`pipeline.results.open`
-or ``xarray.open_zarr``. Orchestration only: the numerics live in :mod:`walker`.
+Run it with ``python -m pipeline`` (README); reopen results with :func:`pipeline.results.open` or
+``xarray.open_zarr``. Orchestration only: the numerics live in :mod:`walker`. The sub-packages are
+layers that import one way (checked by import-linter, ``pyproject.toml``)::
+
+    config -> store -> stages -> engine -> figures, report -> tasks, results -> cli
+
+Importing this package loads none of them; ``pipeline.results`` is the entry point for users.
 """
 
-from . import results
-from .config import Config, ConfigError, validate
-from .run import Result, Runner, stage_key, stage_path
-from .stages import STAGES, Stage, Tiling
-
-__all__ = [
-    "Config",
-    "ConfigError",
-    "Result",
-    "Runner",
-    "STAGES",
-    "Stage",
-    "Tiling",
-    "results",
-    "stage_key",
-    "stage_path",
-    "validate",
-]
+__all__ = ["cli", "config", "engine", "figures", "report", "results", "stages", "store", "tasks", "testing"]

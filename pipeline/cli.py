@@ -8,53 +8,16 @@ from __future__ import annotations
 
 import logging
 import os
-import re
 import sys
 
 import hydra
 from omegaconf import DictConfig
 
-from .config import ConfigError, register, unknown_key_message, validate
+from .config import CONF_DIR, ConfigError, register, shape_error, validate
 
-__all__ = ["main", "check", "flags_first", "shape_error", "storage_error", "version_line"]
+__all__ = ["main", "check", "flags_first", "storage_error", "version_line"]
 
 log = logging.getLogger("pipeline")
-_CONF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "conf")
-
-
-def shape_error(exc: BaseException) -> str:
-    """One line for a Hydra/OmegaConf composition error: the key and what is allowed."""
-    texts = [str(exc)] + [str(e) for e in (exc.__cause__, exc.__context__) if e is not None]
-    text = "\n".join(texts)
-    key = None
-    for pat in (
-        r"full_key: ([\w.\[\]]+)",
-        r"Could not override '([^']+)'",
-        r"Key '([\w.]+)' is not in struct",
-    ):
-        m = re.search(pat, text)
-        if m:
-            key = m.group(1)
-            break
-    m = re.search(r"Value '([^']*)' (?:of type '\w+' )?could not be converted to (\w+)", text)
-    if m:
-        return f"config error: {key} must be of type {m.group(2)} (got {m.group(1)!r})"
-    m = re.search(r"Could not find '([^']+)'", text)
-    if m:
-        group = m.group(1).split("/")[0]
-        gdir = os.path.join(_CONF, group)
-        avail = sorted(p[:-5] for p in os.listdir(gdir)) if os.path.isdir(gdir) else []
-        return f"config error: {m.group(1)} is not a known preset; {group} must be one of {' | '.join(avail)}"
-    m = re.search(r"Error merging override ([\w.]+)=", text)
-    if m:
-        cause = next((t for t in texts[1:] if t.strip()), "wrong type").strip().splitlines()[0]
-        return f"config error: {m.group(1)} must match the schema's type ({cause})"
-    if key and ("not in struct" in text or "Could not override" in text or "Could not append" in text):
-        return unknown_key_message(key)
-    first = text.strip().splitlines()[0] if text.strip() else type(exc).__name__
-    if key:
-        return f"config error: {key} is not valid ({first})"
-    return f"config error: {first}"
 
 
 def storage_error(exc: OSError) -> str:
@@ -133,24 +96,19 @@ def flags_first(args: list[str]) -> list[str]:
 def version_line() -> str:
     """``walkbasin <version>`` with the walker's source hash (what the result keys depend on) and the
     versions of the libraries that write and read the results."""
-    from importlib.metadata import PackageNotFoundError, version
-
     import walker
 
-    def v(dist: str) -> str:
-        try:
-            return version(dist)
-        except PackageNotFoundError:
-            return "not installed"
+    from .store import versions
 
-    libs = ", ".join(f"{d} {v(d)}" for d in ("numba", "numpy", "dask", "xarray", "zarr", "hydra-core"))
-    return f"walkbasin {v('walkbasin')} (walker source {walker.source_version()[:12]}; {libs})"
+    v = versions()
+    libs = ", ".join(f"{d} {v[d]}" for d in v if d != "walkbasin")
+    return f"walkbasin {v['walkbasin']} (walker source {walker.source_version()[:12]}; {libs})"
 
 
 _IN_JOB = False  # True while a job runs: exceptions outside a job are composition errors
 
 
-@hydra.main(version_base=None, config_path=_CONF, config_name="config")
+@hydra.main(version_base=None, config_path=str(CONF_DIR), config_name="config")
 def _app(cfg: DictConfig) -> None:
     global _IN_JOB
     _IN_JOB = True
@@ -159,19 +117,20 @@ def _app(cfg: DictConfig) -> None:
 
 
 def _job(cfg: DictConfig) -> None:
+    from .tasks import check_plan, run_task
+
     try:
-        validate(cfg)
+        c = validate(cfg)
+        check_plan(c)
     except ConfigError as exc:
         # SystemExit passes through Hydra's job runner without its "Error executing job" report.
         print(str(exc), file=sys.stderr)
         raise SystemExit(2) from None
     from hydra.core.hydra_config import HydraConfig
 
-    from .tasks import run_task
-
     run_dir = HydraConfig.get().runtime.output_dir
     try:
-        results = run_task(cfg, run_dir)
+        results = run_task(c, run_dir)
     except OSError as exc:
         # A full disk, a quota, a file system gone read-only: one line, exit 2. Stores being written
         # are left incomplete (never read as results) and resumable: rerun the same command.
@@ -180,7 +139,7 @@ def _job(cfg: DictConfig) -> None:
     counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
     from .store import normalize_root
 
-    root = normalize_root(cfg.output.root) + "/store"
+    root = normalize_root(c["output"]["root"]) + "/store"
     print(
         f"results: {root} ({counts['computed']} computed, {counts['resumed']} resumed, "
         f"{counts['cached']} cached)"
@@ -191,31 +150,15 @@ def _job(cfg: DictConfig) -> None:
 
 
 def check(overrides=(), *, check_dask: bool = False):
-    """Compose ``overrides`` as the CLI would (Hydra's compose API) and validate the result.
+    """Compose ``overrides`` as the CLI would and check them as a run would before it writes
+    anything (:func:`pipeline.config.compose`, then :func:`pipeline.tasks.check_plan`); returns the
+    composed DictConfig. Any mistake raises :class:`~pipeline.config.ConfigError` with the one line
+    the CLI prints."""
+    from .config import compose, to_plain
+    from .tasks import check_plan
 
-    Returns the composed DictConfig; any mistake raises :class:`ConfigError` with the one line the
-    CLI prints. Touches no storage (the ``output.root`` check removes what it creates).
-    """
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-    from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
-
-    register()
-    GlobalHydra.instance().clear()
-    try:
-        with initialize_config_dir(config_dir=_CONF, version_base=None):
-            cfg = compose(config_name="config", overrides=list(overrides))
-        validate(cfg, check_dask=check_dask)
-    except ConfigError:
-        raise
-    except (HydraException, OmegaConfBaseException) as exc:
-        inner = exc.__cause__ or exc.__context__
-        raise ConfigError(str(inner) if isinstance(inner, ConfigError) else shape_error(exc)) from None
-    except Exception as exc:  # unwrapped conversion errors (OverflowError), as in main()
-        raise ConfigError(shape_error(exc)) from None
-    finally:
-        GlobalHydra.instance().clear()
+    cfg = compose(overrides, check_dask=check_dask)
+    check_plan(to_plain(cfg))
     return cfg
 
 

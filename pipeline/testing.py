@@ -10,7 +10,15 @@ import sys
 
 import numpy as np
 
-__all__ = ["run_cli", "store_arrays", "assert_stores_identical", "statuses", "free_port", "local_cluster"]
+__all__ = [
+    "run_cli",
+    "store_arrays",
+    "array_digests",
+    "assert_stores_identical",
+    "statuses",
+    "free_port",
+    "local_cluster",
+]
 
 
 def run_cli(args, cwd, *, env=None, timeout=300) -> subprocess.CompletedProcess:
@@ -45,6 +53,21 @@ def store_arrays(path) -> dict:
 
     g = zarr.open_group(str(path), mode="r", zarr_format=2)
     return {name: np.asarray(arr[...]) for name, arr in g.arrays()}
+
+
+def array_digests(path, *, skip=("done", "tile_checksum")) -> dict:
+    """``{array name: sha256 (first 32 hex digits) of its stored values}`` for every array of a store
+    but the resume bookkeeping in ``skip``: what two stores must share to hold the same data."""
+    import hashlib
+
+    out = {}
+    for name, a in store_arrays(path).items():
+        if name in skip:
+            continue
+        h = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode())
+        h.update("\0".join(map(repr, a.ravel().tolist())).encode() if a.dtype.kind == "O" else a.tobytes())
+        out[name] = h.hexdigest()[:32]
+    return out
 
 
 def assert_stores_identical(a, b, *, ignore_attrs=("created", "package_versions")) -> None:

@@ -1,6 +1,8 @@
-"""Shared pieces of the figures: the spec types, saving, the paper's windows, colours and drawing helpers.
+"""Shared pieces of the figures: the spec types, saving, colours and drawing helpers.
 
-Everything here reads stored datasets and draws; nothing computes dynamics.
+Everything here reads stored datasets and draws; nothing computes dynamics. Of walker it imports only
+the frames (:mod:`walker.frames`) and the paper's windows (:mod:`walker.paper`), both numpy-free of
+kernels.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 from matplotlib.ticker import MaxNLocator
+
+from walker.frames import from_frame, to_frame
 
 # --------------------------------------------------------------------------- spec types
 
@@ -60,9 +64,6 @@ def new_figure(width: float = 6.4, height: float = 5.0) -> Figure:
 
 # --------------------------------------------------------------------------- paper windows and labels
 
-SECTION_WINDOW = ((0.1, 1.0), (-1.0, -0.1))  # Fig. 5A: theta1 x theta1'
-ROTATED_WINDOW = ((-0.04, 0.02), (0.2, 1.0))  # Figs. 5B, 6, 8: theta1+theta1' x theta1-theta1'
-FIG07_WINDOW = ((-0.035, 0.015), (0.3, 1.0))  # Fig. 7
 
 AXIS_LABELS = {
     "section": (r"$\theta_1$", r"$\dot\theta_1$"),
@@ -107,6 +108,12 @@ def _half(c):
     return 0.5 * abs(c[1] - c[0]) if c.size > 1 else 0.5e-3
 
 
+def grid_window(ds) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``((x0, x1), (y0, y1))``: the window a grid store covers (outer edges of its cells)."""
+    x0, x1, y0, y1 = grid_extent(ds)
+    return (x0, x1), (y0, y1)
+
+
 def grid_extent(ds) -> tuple[float, float, float, float]:
     """``(x0, x1, y0, y1)``: outer edges of the grid cells (coords are cell centres)."""
     x, y = axis_values(ds)
@@ -149,22 +156,6 @@ def attr_list(ds, name: str) -> list:
     if np.isscalar(v):
         v = [v]
     return [float(t) for t in v]
-
-
-def to_frame(theta1, dtheta1, frame: str):
-    """Section coordinates to the figure frame (``rotated``: u = theta1 + theta1', v = theta1 - theta1')."""
-    theta1, dtheta1 = np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float)
-    if frame == "rotated":
-        return theta1 + dtheta1, theta1 - dtheta1
-    return theta1, dtheta1
-
-
-def from_frame(x, y, frame: str):
-    """Figure-frame coordinates back to section coordinates (inverse of :func:`to_frame`)."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if frame == "rotated":
-        return 0.5 * (x + y), 0.5 * (x - y)
-    return x, y
 
 
 # --------------------------------------------------------------------------- drawing

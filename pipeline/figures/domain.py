@@ -9,17 +9,17 @@ from __future__ import annotations
 
 from matplotlib.patches import FancyArrowPatch
 
+from walker.paper import GAMMA_MAIN, ROTATED_WINDOW, SECTION_WINDOW
+
 from .base import (
     COLOR_BOX,
-    FIG07_WINDOW,
-    ROTATED_WINDOW,
-    SECTION_WINDOW,
     FigureSpec,
     Need,
     draw_attractor,
     draw_regions,
     draw_wcs,
     frame_of,
+    grid_window,
     new_figure,
     scalar,
     set_window,
@@ -29,7 +29,6 @@ from .base import (
     zoom_panel,
 )
 
-GAMMA_MAIN = 0.011
 FIG08_GAMMAS = (0.016, 0.0178, 0.019)
 FIG13_GAMMAS = (0.0187, 0.01903)
 
@@ -45,6 +44,7 @@ def _regions_figure(
     """Main panel (paper window) of nested regions, optional W^cs and attractor, optional zoom panel."""
     ds = data[main]
     _check_frame(ds, frame, main)
+    window = grid_window(ds) if window is None else window
     if zoom is not None:
         fig = new_figure(10.5, 5.0)
         ax, zax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.15, 1.0]})
@@ -172,7 +172,7 @@ SPECS = [
         "the region in the red box is magnified in the right panel from its own finer grid.",
         GAMMA_MAIN,
         "fig07",
-        FIG07_WINDOW,
+        None,  # the fig07 grid's own window
         ("D", 7),
         zoom_grid="zoom_fig07",
         box_color="red",

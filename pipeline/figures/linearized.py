@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from walker.paper import GAMMA_MAIN
+
 from .base import AXIS_LABELS, FigureSpec, Need, draw_regions, grid_array, grid_extent, new_figure
-from .domain import GAMMA_MAIN
 
 LIN = Need("linearized", GAMMA_MAIN, None)
 PRE = Need("preimage", GAMMA_MAIN, "preimage")

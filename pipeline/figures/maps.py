@@ -7,8 +7,9 @@ from matplotlib import colormaps
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
+from walker.paper import GAMMA_MAIN, ROTATED_WINDOW
+
 from .base import (
-    ROTATED_WINDOW,
     FigureSpec,
     Need,
     draw_wcs,
@@ -19,7 +20,6 @@ from .base import (
     new_figure,
     set_window,
 )
-from .domain import GAMMA_MAIN
 
 FALL_COLORS = {
     0: "#9b0d0d",  # still walking at n_max

@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.lines import Line2D
 
+from walker.paper import GAMMA_MAIN
+
 from .base import AXIS_LABELS, FigureSpec, Need, new_figure
-from .domain import GAMMA_MAIN
 
 COLOR_WS = "#1a9b3a"
 COLOR_WU = "#c0392b"

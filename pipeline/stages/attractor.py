@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .. import grids
+from ..config import integrator_settings
 from .base import Stage
 
 
@@ -19,7 +19,7 @@ def build(cfg: dict, inputs: dict):
         a["n_samples"],
         a["seed"],
         max_period=a["max_period"],
-        settings=grids.settings(cfg["integrator"]),
+        settings=integrator_settings(cfg["integrator"]),
     )
     pts = np.asarray(res.points, dtype=float).reshape(-1, 2)
     times = np.asarray(res.step_times, dtype=float)[: pts.shape[0]]

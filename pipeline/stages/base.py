@@ -1,24 +1,27 @@
 """What a stage is: the config it reads, the stages it needs, and one of two ways to make its store.
 
 A **whole** stage has ``build(cfg, inputs) -> xarray.Dataset``: small results computed in one call
-and published at once. A **tiled** stage has ``template(cfg) -> Tiling`` (coords, attrs, lazy data
-variables chunked by tile) and ``tile(cfg, inputs, window) -> xarray.Dataset`` (the data variables
-of one tile): the runner writes the template, then runs one dask task per missing tile.
+and published at once. A **tiled** stage has ``template(cfg, context) -> Tiling`` (coords, attrs,
+lazy data variables chunked by tile) and ``tile(cfg, context, window) -> xarray.Dataset`` (the data
+variables of one tile): the runner writes the template, then runs one dask task per missing tile.
 
-``cfg`` is the plain-dict config, ``inputs`` maps each label of :meth:`Stage.inputs` (by default
-the names in ``needs``) to the path of its complete store (paths, not datasets, so that tile
-tasks can be shipped to dask workers).
+``cfg`` is the plain-dict config; ``inputs`` maps each label of :meth:`Stage.inputs` (by default the
+names in ``needs``) to the opened ``xarray.Dataset`` of its complete store. A tiled stage's
+``prepare(cfg, inputs) -> context`` runs once per stage run, in the process that drives it, and its
+result (small and picklable: it travels to dask workers) is handed to ``template``, ``tile`` and
+``tile_cost``; tiles never open stores themselves.
 
 For developers: a new stage is one module defining ``STAGE = Stage(...)`` plus one line in
-``stages/__init__.py``.
+``stages/__init__.py``; keep it wiring over tested :mod:`walker` functions (under 150 lines).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-__all__ = ["Stage", "Tiling"]
+__all__ = ["Stage", "Tiling", "json_float", "scalar_summary"]
 
 
 @dataclass(frozen=True)
@@ -50,14 +53,14 @@ class Stage:
     reads: tuple[str, ...]
     needs: tuple[str, ...] = ()
     per_gamma: bool = True
-    build: Callable | None = None
-    template: Callable | None = None
-    tile: Callable | None = None
-    available: Callable[[], bool] = field(default=lambda: True)
+    build: Callable | None = None  # (cfg, inputs) -> Dataset
+    prepare: Callable | None = None  # (cfg, inputs) -> context of a tiled stage
+    template: Callable | None = None  # (cfg, context) -> Tiling
+    tile: Callable | None = None  # (cfg, context, window) -> Dataset
     extra_inputs: Callable[[dict], dict] | None = None
     summary: Callable | None = None  # ds -> dict, written as JSON next to the store
     applies: Callable[[dict], bool] = field(default=lambda cfg: True)  # e.g. only at one gamma
-    # (cfg, inputs, window) -> relative cost of a tile (any unit); the runner starts costly tiles
+    # (cfg, context, window) -> relative cost of a tile (any unit); the runner starts costly tiles
     # first, so that the last tiles to finish are short ones (largest-first balances the cores)
     tile_cost: Callable | None = None
     # other modules whose code computes the stage's numbers: their text enters the code version
@@ -65,7 +68,7 @@ class Stage:
 
     @property
     def sources(self) -> tuple[str, ...]:
-        """The files of the stage's code version (``cache.code_version(*sources)``)."""
+        """The files of the stage's code version (``store.code_version(*sources)``)."""
         return (self.module_file, *self.code_files)
 
     def inputs(self, cfg: dict) -> dict:
@@ -79,3 +82,21 @@ class Stage:
     @property
     def tiled(self) -> bool:
         return self.template is not None
+
+
+def json_float(v) -> float | None:
+    """``v`` as a float for JSON, None where it is not finite (JSON has no NaN)."""
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def scalar_summary(ds, attrs=()) -> dict:
+    """A store's summary for the JSON file next to it: ``gamma``, every 0-d data variable, and the
+    attrs named in ``attrs`` (those present)."""
+    out = {"gamma": float(ds.attrs.get("gamma", math.nan))}
+    for name, var in ds.data_vars.items():
+        if var.ndim == 0:
+            val = var.values.item()
+            out[name] = bool(val) if isinstance(val, bool) else json_float(val)
+    out.update({k: ds.attrs.get(k) for k in attrs if k in ds.attrs})
+    return out

@@ -5,23 +5,13 @@ from __future__ import annotations
 from .base import Stage
 
 
-def _available() -> bool:
-    try:
-        from walker.metrics import distance_to_complement  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def build(cfg: dict, inputs: dict):
     import numpy as np
     import xarray as xr
 
     from walker.metrics import distance_to_complement
 
-    from ..results import open_path
-
-    steps, att = open_path(inputs["steps"]), open_path(inputs["attractor"])
+    steps, att = inputs["steps"], inputs["attractor"]
     th, dth = att["theta1"].values, att["dtheta1"].values
     near = distance_to_complement(
         th, dth, steps["in_basin"].values, steps["theta1"].values, steps["dtheta1"].values
@@ -69,7 +59,6 @@ STAGE = Stage(
     reads=("gamma",),
     needs=("steps", "attractor"),
     build=build,
-    available=_available,
 )
 
 __all__ = ["STAGE", "build"]

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from .. import grids
-from ..separatrix import BRANCHES, bisect_separatrix, saddle_branches
+from walker.separatrix import BRANCHES, bisect_separatrix, saddle_branches
+
+from ..config import integrator_settings
 from .base import Stage
 
 
@@ -16,7 +17,9 @@ def build(cfg: dict, inputs: dict):
     m, gamma = cfg["manifolds"], cfg["gamma"]
     th = np.linspace(m["theta1"][0], m["theta1"][1], m["n"])
     exact = walker.wcs(th, gamma)
-    numeric = bisect_separatrix(th, gamma, tol=m["bisect_tol"], settings=grids.settings(cfg["integrator"]))
+    numeric = bisect_separatrix(
+        th, gamma, tol=m["bisect_tol"], settings=integrator_settings(cfg["integrator"])
+    )
     bt, bd = saddle_branches(gamma, m["branch_points"], m["branch_span"])
     omega = "rad / sqrt(l/g)"
     return xr.Dataset(

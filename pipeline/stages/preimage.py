@@ -2,28 +2,20 @@
 
 from __future__ import annotations
 
-from .. import grids
+import walker
+
+from ..config import integrator_settings
+from . import grid
 from .base import Stage, Tiling
+from .grid import lazy
 
 
 def _axes(p: dict):
-    import numpy as np
-
-    rows, cols = p["shape"]
-    (x0, x1), (y0, y1) = p["theta1"], p["dtheta1"]
-    x = x0 + (np.arange(cols) + 0.5) * ((x1 - x0) / cols)
-    y = y0 + (np.arange(rows) + 0.5) * ((y1 - y0) / rows)
-    return x, y
+    """Cell-centre axes (theta1-, theta1'-) of the heelstrike grid."""
+    return walker.grid.axes(p["theta1"], p["dtheta1"], p["shape"])
 
 
-def jump_points(theta1_minus, dtheta1_minus):
-    """Jump T on arrays (paper eq. 6): ``(theta1+, theta1'+) = (-theta1-, theta1'- cos 2 theta1-)``."""
-    import numpy as np
-
-    return -theta1_minus, dtheta1_minus * np.cos(2.0 * theta1_minus)
-
-
-def template(cfg: dict) -> Tiling:
+def template(cfg: dict, context=None) -> Tiling:
     import xarray as xr
 
     p = cfg["preimage"]
@@ -33,12 +25,12 @@ def template(cfg: dict) -> Tiling:
         {
             "in_preimage": (
                 ("y", "x"),
-                grids.lazy(shape, chunk, "bool"),
+                lazy(shape, chunk, "bool"),
                 {"units": "1", "long_name": "in T^-1(D): T(point) takes at least one step"},
             ),
             "steps_after": (
                 ("y", "x"),
-                grids.lazy(shape, chunk, "int16"),
+                lazy(shape, chunk, "int16"),
                 {"units": "1", "long_name": "steps taken from T(point), capped at preimage.n_max"},
             ),
         },
@@ -63,17 +55,16 @@ def template(cfg: dict) -> Tiling:
     return Tiling(ds, ("y", "x"), tuple(chunk))
 
 
-def tile(cfg: dict, inputs: dict, window: dict):
+def tile(cfg: dict, context, window: dict):
     import numpy as np
     import xarray as xr
 
-    import walker
-
     x, y = _axes(cfg["preimage"])
     xx, yy = np.meshgrid(x[window["x"]], y[window["y"]])
-    th, dth = jump_points(xx, yy)
+    th, dth = walker.jump_points(xx, yy)
+    settings = integrator_settings(cfg["integrator"])
     steps, _, _, _ = walker.count_steps_serial(
-        th, dth, cfg["gamma"], cfg["preimage"]["n_max"], settings=grids.settings(cfg["integrator"])
+        th, dth, cfg["gamma"], cfg["preimage"]["n_max"], settings=settings
     )
     return xr.Dataset({"in_preimage": (("y", "x"), steps >= 1), "steps_after": (("y", "x"), steps)})
 
@@ -84,6 +75,7 @@ STAGE = Stage(
     reads=("gamma", "preimage", "integrator"),
     template=template,
     tile=tile,
+    code_files=(grid.__file__,),
 )
 
-__all__ = ["STAGE", "jump_points", "template", "tile"]
+__all__ = ["STAGE", "template", "tile"]

@@ -3,9 +3,7 @@
 One level of parallelism: each task runs a serial, GIL-releasing numba kernel
 (``walker.count_steps_serial``), and the threads (or the cluster's workers) run tasks side by side.
 Locally there is one thread more than cores: while a task writes its tile (waiting on zarr's I/O
-thread for about 30 ms) the others keep every core computing (measured at 1024^2 on 2 cores: the
-steps stage's overhead over walker alone 6-10 % with 3 threads, 10-11 % with 2; benchmarks/grid.py
---threads).
+thread) the others keep every core computing (``benchmarks/grid.py --threads`` measures it).
 A progress bar shows on stages that take longer than a second.
 """
 
@@ -56,8 +54,8 @@ class Executor:
         import dask.threaded
         from dask.diagnostics import ProgressBar
 
-        # The threaded scheduler as a function: named by a string, dask imports dask.distributed
-        # (0.6 s) on every process's first compute only to look for an active client.
+        # The threaded scheduler as a function: named by a string, dask imports dask.distributed on
+        # every process's first compute only to look for an active client.
         kw = {"scheduler": dask.threaded.get, "num_workers": self.num_workers}
         if self.progress:
             with ProgressBar(minimum=1.0, dt=0.5):

@@ -1,0 +1,43 @@
+"""Which store a (stage, config) pair is: the part of the config it reads, its key and its path,
+computed without touching storage."""
+
+from __future__ import annotations
+
+from ..config import relevant_grid
+from ..stages import STAGES
+from ..store import artifact_key, normalize_root, select, store_path
+from ..store import keys as store_keys
+
+__all__ = ["stage_config", "stage_key", "stage_path", "stage_code"]
+
+
+def stage_config(stage_name: str, cfg: dict) -> dict:
+    """The parts of the resolved config the stage reads (they enter its key and its provenance).
+
+    A grid keeps only its own frame's window: ``grid.theta1`` does not change a rotated grid.
+    """
+    sub = select(cfg, STAGES[stage_name].reads)
+    if isinstance(sub.get("grid"), dict):
+        sub["grid"] = relevant_grid(sub["grid"])
+    return sub
+
+
+def stage_code(stage_name: str) -> str:
+    """The code version of a stage: walker's sources and the stage's own modules."""
+    return store_keys.code_version(*STAGES[stage_name].sources)
+
+
+def stage_key(stage_name: str, cfg: dict) -> str:
+    """The artifact key of ``stage_name`` under ``cfg``, computed without touching storage."""
+    st = STAGES[stage_name]
+    inputs = {label: stage_key(name, c) for label, (name, c) in st.inputs(cfg).items()}
+    return artifact_key(st.name, stage_config(st.name, cfg), inputs, stage_code(st.name))
+
+
+def stage_path(stage_name: str, cfg: dict, key: str | None = None) -> str:
+    """Where the store of ``stage_name`` under ``cfg`` lives (absolute for local paths, so that dask
+    workers with another working directory write the same store)."""
+    st = STAGES[stage_name]
+    key = key or stage_key(stage_name, cfg)
+    root = normalize_root(cfg["output"]["root"])
+    return store_path(root, st.name, key, cfg["gamma"] if st.per_gamma else None)
