@@ -15,7 +15,7 @@ import numpy as np
 from walker import FALL_CAUSES, wcs
 from walker.attractor import attractor, perturbed_starts
 from walker.bifurcation import escape_paths, fit_lifetime_exponent, locate_crisis, transient_lifetimes
-from walker.orbits import period_doubling_cascade
+from walker.doubling import period_doubling_cascade
 
 
 def cascade_numbers(n_flips):

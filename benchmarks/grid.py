@@ -62,9 +62,8 @@ class PeakRSS:
 
 def pipeline_run(size, n_max, chunk, root, threads=0):
     """Wall time of the steps stage through the pipeline (fresh store), and the store path."""
-    from pipeline.execute import Executor
+    from pipeline.engine import Executor, Runner
     from pipeline.results import compose
-    from pipeline.run import Runner
 
     # At least 16 tiles: the points of B cluster in the cusp of the V, so few big tiles balance badly.
     c = min(chunk, max(size // 4, 1))
@@ -93,15 +92,20 @@ def walker_run(cfg):
     early capture as the pipeline's store (the steps stage's own index, from the attractor store;
     none when steps.capture is off)."""
     import walker
-    from pipeline import grids
-    from pipeline.run import stage_path
+    from pipeline.config import grids, integrator_settings
+    from pipeline.engine import stage_path
     from pipeline.stages.steps import capture_for
 
     capture = capture_for(cfg, stage_path("attractor", cfg) if cfg["steps"]["capture"] else None)
     th, dth = grids.points(cfg["grid"])
     t0 = time.perf_counter()
     out = walker.count_steps(
-        th, dth, GAMMA, cfg["steps"]["n_max"], settings=grids.settings(cfg["integrator"]), capture=capture
+        th,
+        dth,
+        GAMMA,
+        cfg["steps"]["n_max"],
+        settings=integrator_settings(cfg["integrator"]),
+        capture=capture,
     )
     return time.perf_counter() - t0, out
 

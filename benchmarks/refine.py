@@ -47,7 +47,7 @@ assumes the edge set spreads evenly over the cores, and full tiles, whose end st
 cost a little more to compress than refined ones).
 
 ``--audit P``: each refined case runs again with ``grid.refine_audit=P``; a line under its row
-compares the audit's estimate of the disagreement (``pipeline.refine.audit_summary``, with its 95 %
+compares the audit's estimate of the disagreement (``walker.refine.audit_summary``, with its 95 %
 upper bound) with the disagreement measured in the run without the audit, and gives the audited
 run's own disagreement (lower: the audit corrects what it finds) and speedup.
 """
@@ -92,8 +92,7 @@ def _cfg(size, chunk, gamma, root, refine, margin, capture, audit=0.0):
 def run_steps(cfg):
     """(wall seconds, CPU seconds) of one fresh run of the steps stage alone, and its store's path;
     its inputs are made first, untimed."""
-    from pipeline.execute import Executor
-    from pipeline.run import Runner, stage_path
+    from pipeline.engine import Executor, Runner, stage_path
     from pipeline.stages import STAGES
 
     ex = Executor("", 0, progress=False)
@@ -212,11 +211,11 @@ def lookup_kernel(cfg, full, pad: int):
     """A stand-in for ``pipeline.stages.steps._kernel`` that looks up the walker's results at grid
     indices -- ``full``'s (an opened full steps store of ``cfg``) inside the grid, and the walker's
     own, computed here, on a band of ``pad`` points around it (where a tile's halo reaches past the
-    grid's edge) -- and stand-ins for ``pipeline.grids.points_at``/``points`` that hand the kernel
+    grid's edge) -- and stand-ins for ``pipeline.config.grids.points_at``/``points`` that hand the kernel
     grid indices (as floats) instead of coordinates: the steps stage with no walker in it, for
     :func:`fixed_cost`."""
     import walker
-    from pipeline import grids
+    from pipeline.config import grids, integrator_settings
     from pipeline.stages.steps import capture_for
 
     names = ("steps", "theta1_end", "dtheta1_end", "fall")
@@ -229,7 +228,7 @@ def lookup_kernel(cfg, full, pad: int):
         dth,
         cfg["gamma"],
         cfg["steps"]["n_max"],
-        settings=grids.settings(cfg["integrator"]),
+        settings=integrator_settings(cfg["integrator"]),
         capture=capture_for(cfg, _attractor_path(cfg)),
     )
     tables = []
@@ -267,7 +266,7 @@ def fixed_cost(cfgs: dict, full, repeats: int, pad: int) -> tuple[dict, dict]:
     ``computed`` grid (to check that refinement computed the same points as with the walker)."""
     from unittest import mock
 
-    from pipeline import grids
+    from pipeline.config import grids
     from pipeline.stages import steps
 
     kernel, points_at, points = lookup_kernel(cfgs["full"], full, pad)
@@ -288,9 +287,10 @@ def write_free_times(cfgs: dict, repeats: int) -> dict:
     from unittest import mock
 
     from pipeline import store
+    from pipeline.engine import tiles
 
     noop = lambda *args, **kw: None  # noqa: E731
-    with mock.patch.object(store, "write_tile", noop), mock.patch.object(store, "mark_complete", noop):
+    with mock.patch.object(tiles, "write_tile", noop), mock.patch.object(store, "mark_complete", noop):
         t, _ = round_times(cfgs, repeats)
     return {k: wall for k, (wall, _) in t.items()}
 
@@ -300,12 +300,12 @@ def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
     on each boolean grid of ``sets``, over ``rounds`` rounds that each time every set in turn, so
     that a slow spell of the machine lands on all of them alike."""
     import walker
-    from pipeline import grids
+    from pipeline.config import grids, integrator_settings
     from pipeline.stages.steps import capture_for
 
     th, dth = (x.ravel() for x in grids.points(cfg["grid"]))
     capture = capture_for(cfg, _attractor_path(cfg))  # the steps stage's own (orbit or samples)
-    settings = grids.settings(cfg["integrator"])
+    settings = integrator_settings(cfg["integrator"])
     order = np.random.default_rng(0).permutation(th.size)  # spread the costly points over the cores
     best = dict.fromkeys(sets, float("inf"))
     for _ in range(rounds):
@@ -322,7 +322,7 @@ def kernel_seconds(cfg, sets: dict, rounds: int = 2) -> dict:
 def edge_set(full) -> np.ndarray:
     """The points with an 8-neighbour of another label in the full grid (both sides of every
     boundary): what any refinement that computes both sides of every boundary must compute."""
-    from pipeline.refine import labels, unresolved_pairs
+    from walker.refine import labels, unresolved_pairs
 
     lab = labels(full["steps"].values, full["fall"].values)
     return unresolved_pairs(lab, np.zeros(lab.shape, bool))  # nothing computed: every boundary point
@@ -369,7 +369,7 @@ def _breakdown_row(times, c) -> str:
 def _attractor_path(cfg):
     if not cfg["steps"]["capture"]:
         return None
-    from pipeline.run import stage_key, stage_path
+    from pipeline.engine import stage_key, stage_path
 
     return stage_path("attractor", cfg, stage_key("attractor", cfg))
 
@@ -420,7 +420,7 @@ def _row(size, gamma, margin, full, t_full, ref, t_ref, bound, kernel) -> str:
 def _audit_row(p, full, ref, t_full, aud, t_aud) -> str:
     """The audit's estimate of the refined grid's disagreement against the one measured (same R, M,
     no audit), and the audited run's own disagreement and speedup."""
-    from pipeline.refine import audit_summary
+    from walker.refine import audit_summary
 
     a = audit_summary(aud["refine_audit"].values, p)
     return (

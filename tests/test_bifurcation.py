@@ -17,7 +17,8 @@ from walker.bifurcation import (
     transient_lifetimes,
     walker_step,
 )
-from walker.orbits import period_doubling, period_doubling_cascade, periodic_orbit
+from walker.doubling import period_doubling, period_doubling_cascade
+from walker.orbits import periodic_orbit
 
 
 def logistic_survives(r, n_starts=200, n_steps=2000):

@@ -7,10 +7,10 @@ import copy
 import pytest
 from omegaconf import OmegaConf
 
-from pipeline import cache
 from pipeline.config import Config
-from pipeline.run import stage_key
+from pipeline.engine import stage_key
 from pipeline.stages import STAGES
+from pipeline.store import keys as cache
 
 
 @pytest.fixture
@@ -91,8 +91,11 @@ def test_other_frames_window_changes_no_key(cfg):
 
 def test_steps_code_version_covers_the_refinement_module(tmp_path):
     from pipeline.stages import STAGES
+    from walker._cache_guard import _sources
 
-    assert any(p.endswith("refine.py") for p in STAGES["steps"].sources)
+    # refinement is walker's (its sources make every code version), the store's layout the stage's
+    assert any(p.endswith("walker/refine.py") for p in _sources())
+    assert any(p.endswith("steps_template.py") for p in STAGES["steps"].sources)
     a, b = tmp_path / "a.py", tmp_path / "b.py"
     a.write_text("x = 1\n")
     b.write_text("y = 1\n")

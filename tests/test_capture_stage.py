@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.execute import Executor
+from pipeline.engine import Executor, Runner, stage_key
 from pipeline.results import compose
-from pipeline.run import Runner, stage_key
 
 
 def _steps(tmp_path, *overrides):
@@ -101,7 +100,7 @@ def test_refined_store_default_margin(tmp_path, plain):
 
 
 def test_refined_store_with_an_audit(tmp_path, plain):
-    from pipeline.refine import audit_summary
+    from walker.refine import audit_summary
 
     cfg_off, off = plain
     cfg, ref = _steps(

@@ -12,8 +12,12 @@ import pytest
 from figure_data import build_data, steps_dataset
 from matplotlib.image import imread
 
+from pipeline.config.grids import load_grid, window
 from pipeline.figures import FIGURES, FigureSpec, Need, save
-from pipeline.figures.base import FIG07_WINDOW, ROTATED_WINDOW, SECTION_WINDOW, grid_extent
+from pipeline.figures.base import grid_extent
+from walker.paper import ROTATED_WINDOW, SECTION_WINDOW
+
+FIG07_WINDOW = window(load_grid("fig07"))
 
 ROT_LABELS = (r"$\theta_1+\dot\theta_1$", r"$\theta_1-\dot\theta_1$")
 SEC_LABELS = (r"$\theta_1$", r"$\dot\theta_1$")
@@ -185,15 +189,18 @@ def test_fall_legend_uses_store_meanings(data):
 
 
 def test_figures_only_read_and_draw(data, monkeypatch):
-    """No figure computes dynamics: walker is not imported by pipeline.figures and never called."""
+    """No figure computes dynamics: of walker, pipeline.figures imports only the frames and the
+    paper's windows (numpy-only modules; import-linter checks the same), and never calls walker."""
     import pathlib
+    import re
 
     import walker
 
     src = pathlib.Path(__file__).resolve().parents[1] / "pipeline" / "figures"
     for path in src.glob("*.py"):
         text = path.read_text()
-        assert "import walker" not in text and "from walker" not in text, path.name
+        used = set(re.findall(r"^\s*(?:from|import) (walker[\w.]*)", text, flags=re.M))
+        assert used <= {"walker.frames", "walker.paper"}, (path.name, used)
 
     def refuse(*args, **kwargs):
         raise AssertionError("a figure called walker")

@@ -10,7 +10,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.stages.metrics import TABLE_COLUMNS, measure, summary, table_rows, write_table
+from pipeline.stages.metrics import summary
+from pipeline.tasks.metrics_table import TABLE_COLUMNS, table_rows, write_table
+from walker.metrics import grid_metrics
+
+
+def measure(steps, in_basin, x, y, frame, gamma, m):
+    """:func:`walker.metrics.grid_metrics` with the metrics config section ``m``, as a dict."""
+    return grid_metrics(steps, in_basin, x, y, frame, gamma, **m)._asdict()
+
 
 M = {
     "n_bins": 8,
@@ -79,9 +87,8 @@ def test_measure_rotated_frame_halves_areas():
 
 
 def test_metrics_store_on_smoke_grid_and_table(tmp_path):
-    from pipeline.execute import Executor
+    from pipeline.engine import Executor, Runner
     from pipeline.results import compose
-    from pipeline.run import Runner
 
     cfg = compose(["grid=smoke", f"output.root={tmp_path}", "steps.capture=false", "metrics.n_preimages=2"])
     ex = Executor("", 2, progress=False)
@@ -123,10 +130,9 @@ def test_metrics_store_on_smoke_grid_and_table(tmp_path):
 
 
 def test_metrics_of_a_refined_store_say_what_its_audit_found(tmp_path):
-    from pipeline.execute import Executor
-    from pipeline.refine import audit_summary
+    from pipeline.engine import Executor, Runner
     from pipeline.results import compose
-    from pipeline.run import Runner
+    from walker.refine import audit_summary
 
     cfg = compose(
         [

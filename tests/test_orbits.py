@@ -7,15 +7,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from walker.doubling import flip_function, period_doubling
 from walker.model import jump, rhs, section_state
-from walker.orbits import (
-    continue_orbits,
-    flip_function,
-    map_jacobian,
-    period_doubling,
-    periodic_orbit,
-    short_period_orbit,
-)
+from walker.orbits import continue_orbits, map_jacobian, periodic_orbit, short_period_orbit
 
 GAMMA = 0.009
 # Garcia et al. (1998), long-period gait at gamma = 0.009 (their digits carry an error ~1e-10).

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 import walker
-from pipeline import grids
-from pipeline.config import grid_axes
-from pipeline.separatrix import BRANCHES, bisect_separatrix, saddle_branches
-from pipeline.stages.preimage import jump_points
+from pipeline.config import grids
+from pipeline.config.grids import axes as grid_axes
+from walker import jump_points
+from walker.separatrix import BRANCHES, bisect_separatrix, saddle_branches
 
 GAMMA = 0.011
 
@@ -43,7 +43,8 @@ def test_jump_points_equal_walker_jump():
 
 def test_grid_points_are_cell_centres_in_the_frame():
     g = grids.load_grid("smoke")
-    ax = grid_axes(g)
+    x, y = grid_axes(g)
+    ax = {"x": x, "y": y}
     assert ax["x"].size == 32 and np.isclose(ax["x"][0], -0.04 + 0.03 / 32)
     th, dth = grids.points(g)
     u, v = walker.to_rotated(th, dth)

@@ -10,9 +10,8 @@ import pytest
 import xarray as xr
 
 from pipeline import store
-from pipeline.execute import Executor
+from pipeline.engine import Executor, Runner, stage_path
 from pipeline.results import compose
-from pipeline.run import Runner, stage_path
 from pipeline.testing import assert_stores_identical
 
 
@@ -75,7 +74,7 @@ def test_tiles_start_in_the_order_given(monkeypatch):
     (the runner passes costly tiles first); checked on one thread with a shuffled order."""
     import dask
 
-    from pipeline import run as run_mod
+    from pipeline.engine import tiles as run_mod
     from pipeline.stages.base import Tiling
 
     started = []
@@ -118,7 +117,7 @@ def test_refined_tile_cost_counts_the_boundary_its_samples_cross(monkeypatch):
 def test_template_written_beside_the_first_tiles(cfg):
     """Locally the template is written in its own thread while tiles compute; no Future is left
     behind, and the store is complete and equals walker's counts (checked elsewhere) either way."""
-    from pipeline import run as run_mod
+    from pipeline.engine import tiles as run_mod
 
     res = _run(cfg)
     assert res.status == "computed"

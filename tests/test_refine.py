@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline import grids
-from pipeline.refine import audit_summary, coarse_span, levels, refine_tile, unresolved_pairs
+from pipeline.config import grids
+from walker.refine import audit_summary, coarse_span, levels, refine_tile, unresolved_pairs
 
 N_MAX = 50
 
@@ -160,7 +160,7 @@ def test_bisection_computes_centres_and_disagreeing_sides_only(seed, monkeypatch
     centre of every cell whose four corners disagree and the midpoint of every side whose two ends
     disagree -- exactly those, so every one of them lies next to a boundary (it neighbours the
     corners that disagree); a midpoint between agreeing ends is left to growth."""
-    import pipeline.refine as refine_mod
+    import walker.refine as refine_mod
 
     truth = random_field(seed, (64, 64))
     compute, start = field_compute(truth)

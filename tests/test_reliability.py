@@ -23,6 +23,7 @@ import zarr
 
 from pipeline import store
 from pipeline.results import DamagedStore, IncompleteStore, open_path
+from pipeline.store import faults
 from pipeline.testing import assert_stores_identical, local_cluster, run_cli, statuses
 
 # 16 tiles of steps (and the attractor it reads for early capture), manifolds published whole.
@@ -96,9 +97,8 @@ class _InProcess:
 def _run_here(tmp_path, caplog, root="run"):
     import logging
 
-    from pipeline.execute import Executor
+    from pipeline.engine import Executor, Runner
     from pipeline.results import compose
-    from pipeline.run import Runner
 
     cfg = compose([*ARGS, f"output.root={tmp_path / root}"])
     ex = Executor("", 2, progress=False)
@@ -151,7 +151,7 @@ def _popen(args, cwd, env=None, *, out=subprocess.PIPE, err=subprocess.PIPE, **k
 
 @pytest.mark.parametrize("point", ["template", "tile", "complete", "consolidate", "publish"])
 def test_sigkill_at_fault_point_then_rerun(point, tmp_path, ref):
-    killed = _run(tmp_path, env={store.KILL_AT_ENV: point})
+    killed = _run(tmp_path, env={faults.KILL_AT_ENV: point})
     assert killed.returncode == -signal.SIGKILL, (killed.returncode, killed.stderr[-2000:])
     assert_nothing_wrong_trusted(tmp_path / "run", ref)
     if point in ("template", "publish"):
@@ -434,10 +434,9 @@ def test_foreign_or_old_store_at_the_path_is_never_trusted(attr, value, finished
 
 def test_store_of_older_code_version_is_not_read(tmp_path, monkeypatch, caplog):
     """Another code version is another key: another path, never opened for this code."""
-    import pipeline.cache as cache
-    from pipeline.execute import Executor
+    import pipeline.store.keys as cache
+    from pipeline.engine import Executor, Runner, stage_path
     from pipeline.results import compose
-    from pipeline.run import Runner, stage_path
 
     monkeypatch.chdir(tmp_path)
     cfg = compose(["grid=smoke", "steps.n_max=20", "steps.basin_check=5", "steps.capture=false"], gamma=0.011)
@@ -460,7 +459,7 @@ def test_store_of_older_code_version_is_not_read(tmp_path, monkeypatch, caplog):
 
 
 def test_enospc_one_line_exit_2_then_resume(tmp_path, ref):
-    full = _run(tmp_path, env={store.ENOSPC_ENV: "5"})
+    full = _run(tmp_path, env={faults.ENOSPC_ENV: "5"})
     assert full.returncode == 2, (full.returncode, full.stderr[-2000:])
     lines = [ln for ln in full.stderr.splitlines() if ln.strip() and "%|" not in ln and "[" not in ln[:2]]
     assert any("ENOSPC" in ln for ln in lines) and "Traceback" not in full.stderr, full.stderr[-2000:]

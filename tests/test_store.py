@@ -15,6 +15,7 @@ import xarray as xr
 from pipeline import store
 from pipeline.results import IncompleteStore, open_path
 from pipeline.stages.base import Tiling
+from pipeline.store import checksums
 
 
 def _template(n=8, c=4):
@@ -146,7 +147,8 @@ def _stage_template(name, over):
 
     if name is None:
         return _template()
-    t = STAGES[name].template(compose(over, gamma=0.011))
+    st, cfg = STAGES[name], compose(over, gamma=0.011)
+    t = st.template(cfg, st.prepare(cfg, {}) if st.prepare else None)
     t.dataset.attrs.update(store.provenance(name, 0.011, "a: 1\n", "k" * 64, "code"))
     return t
 
@@ -190,7 +192,7 @@ def test_template_is_what_xarray_writes(tmp_path, name, over):
     assert coords and sorted(sums) == sorted(coords)
     for n in coords:
         stored = np.dtype(a[f"{n}/.zarray"]["dtype"])
-        assert sums[n] == store._digest(np.asarray(ds[n].values).astype(stored)).hex()
+        assert sums[n] == checksums.digest(np.asarray(ds[n].values).astype(stored)).hex()
     x, y = xr.open_zarr(ours), xr.open_zarr(ref)
     x.attrs.pop("checksums")
     assert x.identical(y)
@@ -220,4 +222,4 @@ def test_digest_is_the_sha256_of_dtype_shape_and_bytes():
     rng = np.random.default_rng(0)
     for a in (rng.random((5, 7)), rng.random((6, 6))[:, ::2], np.arange(12, dtype="int8"), np.ones(4, bool)):
         want = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode() + np.ascontiguousarray(a).tobytes())
-        assert store._digest(a) == want.digest()
+        assert checksums.digest(a) == want.digest()
