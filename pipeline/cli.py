@@ -15,7 +15,7 @@ from omegaconf import DictConfig
 
 from .config import CONF_DIR, ConfigError, register, shape_error, validate
 
-__all__ = ["main", "check", "flags_first", "storage_error", "version_line"]
+__all__ = ["main", "check", "check_sweep", "sweep_jobs", "flags_first", "storage_error", "version_line"]
 
 log = logging.getLogger("pipeline")
 
@@ -129,8 +129,13 @@ def _job(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
     run_dir = HydraConfig.get().runtime.output_dir
+    from .engine import ClusterError
+
     try:
         results = run_task(c, run_dir)
+    except ClusterError as exc:
+        print(str(exc), file=sys.stderr)
+        raise SystemExit(2) from None
     except OSError as exc:
         # A full disk, a quota, a file system gone read-only: one line, exit 2. Stores being written
         # are left incomplete (never read as results) and resumable: rerun the same command.
@@ -162,6 +167,35 @@ def check(overrides=(), *, check_dask: bool = False):
     return cfg
 
 
+def _is_multirun(args: list[str]) -> bool:
+    return any(a.startswith("-") and _option(a)[0] in ("-m", "--multirun") for a in args)
+
+
+def sweep_jobs(overrides: list[str]) -> list[list[str]]:
+    """The overrides of every job of a ``--multirun`` sweep (Hydra's basic sweeper's cartesian
+    product of the comma lists and ranges), each a list of ``key=value`` strings."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+    except HydraException as exc:
+        raise ConfigError(shape_error(exc)) from None
+    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+
+
+def check_sweep(args: list[str]) -> None:
+    """Every job of a ``--multirun`` sweep checked as its run would be, before the first one starts
+    (a bad value in one job must not leave the others' stores half made). ConfigError otherwise."""
+    overrides = [a for a in args if not a.startswith("-")]
+    for job in sweep_jobs(overrides):
+        try:
+            check(job, check_dask=True)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} [in the sweep's job {' '.join(job)}]") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit status (2 for configuration errors). On Ctrl-C it exits the
     process at once with 130 (after one line), not waiting for tiles still computing."""
@@ -175,6 +209,8 @@ def main(argv: list[str] | None = None) -> int:
         if any(a.startswith("-") and _option(a)[0] == "--version" for a in args):
             print(version_line())  # Hydra's own --version prints only Hydra's
             return 0
+        if _is_multirun(args) and not any(a in ("-h", "--help", "--hydra-help") for a in args):
+            check_sweep(args)
         sys.argv = [sys.argv[0], *args]
         _app()
     except ConfigError as exc:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import shlex
 
 from .config import BASIN_STAGES, compose_plain
-from .engine import stage_path
+from .engine import stage_code, stage_key, stage_path
 from .store import DamagedStore, IncompleteStore, open_checked
 
 __all__ = ["IncompleteStore", "DamagedStore", "compose", "command", "path", "open", "open_path"]
@@ -31,8 +31,9 @@ def path(stage: str, gamma: float | None = None, overrides=()) -> str:
 
 def open_path(store_path: str, *, verify: bool = True):
     """Open the store at ``store_path`` with ``xarray.open_zarr``, refusing one that is not complete,
-    was written under another schema version, or (``verify``) whose data no longer match the
-    checksums recorded when it was completed (:func:`pipeline.store.open_checked`)."""
+    was written under another schema version, or (``verify``) whose data, metadata or attrs no
+    longer match what it recorded when it was completed (:func:`pipeline.store.open_checked`; no
+    key to check it against: :func:`open` has one)."""
     return open_checked(store_path, verify=verify)
 
 
@@ -53,7 +54,9 @@ def command(stage: str, gamma: float | None = None, overrides=()) -> str:
 def open(stage: str, gamma: float | None = None, overrides=()):  # noqa: A001 - the natural name here
     """Open the complete store of ``stage`` for the config given by ``overrides`` and ``gamma``;
     :class:`IncompleteStore` (or :class:`DamagedStore`) naming the command that makes it."""
+    cfg = compose(overrides, gamma)
     try:
-        return open_path(path(stage, gamma, overrides))
+        # the runner's own check: this config's key and this code's version, complete, digests
+        return open_checked(stage_path(stage, cfg), stage_key(stage, cfg), stage_code(stage))
     except IncompleteStore as exc:
         raise type(exc)(f"{exc} (`{command(stage, gamma, overrides)}`)") from None

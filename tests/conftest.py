@@ -12,11 +12,11 @@ import pytest
 sys.path.insert(0, os.path.dirname(__file__))
 
 import walker  # noqa: E402
+from walker.paper import GAMMA_MAIN, ROTATED_WINDOW  # noqa: E402
 
 # The rotated figure window of the paper (u = theta1 + theta1', v = theta1 - theta1').
-U_RANGE = (-0.04, 0.02)
-V_RANGE = (0.2, 1.0)
-GAMMA = 0.011
+U_RANGE, V_RANGE = ROTATED_WINDOW
+GAMMA = GAMMA_MAIN
 
 
 def window_sample(n, seed):

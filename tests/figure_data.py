@@ -16,11 +16,12 @@ import numpy as np
 import xarray as xr
 
 import walker
+from walker.paper import ROTATED_WINDOW
 
 # frame, x range, y range (cell-centre grids span these edges)
 GRIDS = {
     "section": ("section", (0.1, 1.0), (-1.0, -0.1)),
-    "rotated": ("rotated", (-0.04, 0.02), (0.2, 1.0)),
+    "rotated": ("rotated", *ROTATED_WINDOW),
     "fig07": ("rotated", (-0.035, 0.015), (0.3, 1.0)),
     "zoom_fig05a": ("section", (0.30, 0.40), (-0.42, -0.30)),
     "zoom_fig05b": ("rotated", (-0.015, 0.008), (0.33, 0.5)),

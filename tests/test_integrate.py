@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import U_RANGE, V_RANGE
 from reference import paper_rhs, post_impact, ref_stride
 from scipy.integrate import solve_ivp
 
@@ -98,8 +99,8 @@ def test_default_settings_accuracy():
     s = walker.DEFAULT_SETTINGS
     assert (s.order, s.tol, s.h_max) == (20, 1e-14, 1.0)
     rng = np.random.default_rng(3)
-    u = rng.uniform(-0.04, 0.02, 200)
-    v = rng.uniform(0.2, 1.0, 200)
+    u = rng.uniform(*U_RANGE, 200)
+    v = rng.uniform(*V_RANGE, 200)
     th, dth = walker.from_rotated(u, v)
     a, b, t, f = walker.stride(th, dth, GAMMA)
     idx = np.nonzero(f == FALL_NONE)[0][:12]

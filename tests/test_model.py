@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import U_RANGE, V_RANGE
 from scipy.integrate import solve_ivp
 
 import walker
@@ -59,7 +60,7 @@ def test_section_state_is_on_t_of_h():
 
 def test_rotated_frame_roundtrip():
     """to_rotated and from_rotated are inverse: (u, v) = (theta1 + theta1', theta1 - theta1')."""
-    u, v = np.meshgrid(np.linspace(-0.04, 0.02, 7), np.linspace(0.2, 1.0, 5))
+    u, v = np.meshgrid(np.linspace(*U_RANGE, 7), np.linspace(*V_RANGE, 5))
     th, dth = walker.from_rotated(u, v)
     np.testing.assert_allclose(th + dth, u, atol=1e-16)
     np.testing.assert_allclose(th - dth, v, atol=1e-16)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from conftest import U_RANGE, V_RANGE
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -12,8 +13,8 @@ import walker
 from walker import FALL_BACKWARD, FALL_CAUSES, FALL_NONE
 
 GAMMAS = st.sampled_from([0.005, 0.011, 0.016, 0.019, 0.05])
-U = st.floats(-0.04, 0.02)
-V = st.floats(0.2, 1.0)
+U = st.floats(*U_RANGE)
+V = st.floats(*V_RANGE)
 # Wider than the figure windows: theta1 <= 0, theta1' > 0, large speeds.
 TH_WIDE = st.floats(-0.3, 1.6)
 DTH_WIDE = st.floats(-4.0, 1.0)

@@ -24,8 +24,8 @@ read from a neighbour). Beyond the coarse lattice it computes points of the tile
      sides whose two ends disagree; a midpoint whose ends agree takes their label (filled). Growth
      (step 4) then computes whatever of those filled points lies next to another label, so the
      invariant below does not depend on this choice; what it saves is the points of a cell with
-     disagreeing corners that lie next to no boundary (about half of what the levels computed, 10-14
-     % of the kernel time of a refined 1024^2 grid);
+     disagreeing corners that lie next to no boundary (about half of what the levels compute;
+     ``docs/refinement.md`` has the measurements);
    - otherwise (the top level with ``M >= 1``, so that the margin keeps its meaning, or a jump by
      more than 2 to the last level): every new point of the cell is computed.
 

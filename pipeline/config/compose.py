@@ -63,9 +63,21 @@ def shape_error(exc: BaseException) -> str:
     if key and ("not in struct" in text or "Could not override" in text or "Could not append" in text):
         return unknown_key_message(key)
     first = text.strip().splitlines()[0] if text.strip() else type(exc).__name__
+    if _PARSE_ERROR.search(text):
+        first += (
+            "; quote a value with spaces or special characters for Hydra, and the whole override "
+            "for the shell: 'key=\"a value\"' or 'grid.u=[-0.04,0.02]'"
+        )
     if key:
         return f"config error: {key} is not valid ({first})"
     return f"config error: {first}"
+
+
+# Hydra's override grammar (ANTLR) reports unparsable overrides with these words.
+_PARSE_ERROR = re.compile(
+    r"Error parsing override|no viable alternative|mismatched input|extraneous input|token recognition|"
+    r"missing '|LexerNoViableAlt"
+)
 
 
 def _compose_raw(overrides):

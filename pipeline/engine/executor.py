@@ -11,7 +11,12 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["Executor"]
+__all__ = ["Executor", "ClusterError"]
+
+
+class ClusterError(RuntimeError):
+    """The dask cluster failed the run (scheduler lost, a worker killed too often, no answer): one
+    line for the user. Tiles already written are kept; a rerun resumes."""
 
 
 class Executor:
@@ -43,13 +48,7 @@ class Executor:
         if not tasks:
             return []
         if self.address:
-            from distributed import progress
-
-            client = self._get_client()
-            futures = client.compute(tasks)
-            if self.progress:
-                progress(futures)
-            return client.gather(futures)
+            return self._run_distributed(tasks)
         import dask
         import dask.threaded
         from dask.diagnostics import ProgressBar
@@ -62,7 +61,31 @@ class Executor:
                 return list(dask.compute(*tasks, **kw))
         return list(dask.compute(*tasks, **kw))
 
+    def _run_distributed(self, tasks: list) -> list:
+        from concurrent.futures import CancelledError
+
+        from distributed import KilledWorker, progress
+        from distributed.comm.core import CommClosedError
+
+        try:
+            client = self._get_client()
+            futures = client.compute(tasks)
+            if self.progress:
+                progress(futures)
+            return client.gather(futures)
+        except (CancelledError, CommClosedError, KilledWorker, TimeoutError) as exc:
+            # the cluster's failure, not the tiles': errors raised inside a tile come through gather
+            # as themselves (a worker's full disk stays a storage error)
+            first = (str(exc).strip().splitlines() or [""])[0]
+            raise ClusterError(
+                f"cluster error: the dask cluster at {self.address} failed the run ({type(exc).__name__}: "
+                f"{first}); finished tiles are kept: rerun the same command to resume"
+            ) from None
+
     def close(self) -> None:
         if self._client is not None:
-            self._client.close()
-            self._client = None
+            client, self._client = self._client, None
+            try:
+                client.close(timeout=5)
+            except Exception:  # a lost scheduler: closing is best effort, the error is reported already
+                pass

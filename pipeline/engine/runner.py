@@ -61,7 +61,7 @@ class Runner:
         path = stage_path(stage_name, cfg, key)
         t0 = time.perf_counter()
         tiles = 0
-        if store.status(path, key, stage_code(st.name)) == "complete":
+        if store.status(path, key, stage_code(st.name)) == "complete":  # the check results.open makes
             status = "cached"
             store.clear_stale_lock(path)
         else:
@@ -125,9 +125,7 @@ class Runner:
         if not st.tiled:
             ds = st.build(cfg, datasets)
             ds.attrs.update({k: v for k, v in attrs.items() if k != "complete"})
-            if st.summary is not None:  # first: a published store always has its summary
-                store.write_summary(path, st.summary(ds))
-            store.publish(path, ds)
+            store.publish(path, ds, st.summary(ds) if st.summary is not None else None)
             return "computed", 0
         context = st.prepare(cfg, datasets) if st.prepare is not None else None
         tiling = st.template(cfg, context)

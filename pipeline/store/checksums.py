@@ -16,6 +16,8 @@ import json
 
 import numpy as np
 
+from .metadata import metadata_damage
+
 __all__ = [
     "DONE",
     "CHECKSUM",
@@ -196,7 +198,11 @@ def check_tiles(g) -> list[tuple[int, int]]:
 def damage_outside_tiles(path: str, *, marks: bool = True) -> str | None:
     """Like :func:`damage`, for the arrays of a tiled store that tiles do not rewrite (coordinates,
     and with ``marks`` also ``done`` and ``tile_checksum``): damage there means rebuilding, not
-    recomputing a few tiles. A partial store is checked with ``marks=False``."""
+    recomputing a few tiles. A partial store is checked with ``marks=False``. Changed metadata or root
+    attrs (:func:`pipeline.store.metadata.metadata_damage`) count as outside: such a store is rebuilt."""
+    why = metadata_damage(path)
+    if why is not None:
+        return why
     try:
         g = group(path)
         skip = set(tile_vars(g)) | (set() if marks else {DONE, CHECKSUM})
@@ -217,8 +223,12 @@ def damage_outside_tiles(path: str, *, marks: bool = True) -> str | None:
 def damage(path: str) -> str | None:
     """Why a store's arrays no longer match the ``checksums`` it recorded (None: they all match).
 
-    A complete store must have a checksum for every array; a partial one for those it has so far.
+    A complete store must have a checksum for every array; a partial one for those it has so far. Its
+    metadata, root attrs and summary are checked first (:mod:`pipeline.store.metadata`).
     """
+    why = metadata_damage(path)
+    if why is not None:
+        return why
     try:
         g = group(path)
         attrs = dict(g.attrs)

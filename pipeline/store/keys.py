@@ -17,7 +17,9 @@ from pathlib import Path
 __all__ = ["SCHEMA_VERSION", "code_version", "select", "artifact_key", "canonical_json"]
 
 # Bump when the layout of any store changes: old stores are then never reused.
-SCHEMA_VERSION = 3  # 2: tile_checksum array and checksums attr (damage detection); 3: tiled ones from tiles
+# 2: tile_checksum array and checksums attr (damage detection); 3: tiled ones from tiles; 4: metadata,
+# root attrs and summary sealed (metadata_checksums, attrs_sha256, summary_sha256)
+SCHEMA_VERSION = 4
 
 
 @cache

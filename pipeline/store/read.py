@@ -11,7 +11,7 @@ from .errors import DamagedStore, IncompleteStore
 from .keys import SCHEMA_VERSION
 from .paths import exists
 
-__all__ = ["read_attrs", "read_variable", "status", "done_mask", "open_checked", "open_dataset"]
+__all__ = ["read_attrs", "read_variable", "check", "status", "done_mask", "open_checked", "open_dataset"]
 
 
 def read_attrs(path: str) -> dict | None:
@@ -36,22 +36,34 @@ def read_variable(path: str, name: str) -> np.ndarray | None:
         return None
 
 
-def status(path: str, key: str, code: str | None = None, *, verify: bool = True) -> str:
-    """``"missing"``, ``"complete"``, ``"partial"`` (same key, some tiles missing), ``"mismatch"``
-    (foreign key, other schema or code version, torn) or ``"damaged"`` (complete, but its data no
-    longer match its checksums: see :func:`damage`; only checked with ``verify``)."""
+def check(
+    path: str, key: str | None = None, code: str | None = None, *, verify: bool = True
+) -> tuple[str, str]:
+    """``(state, why)`` of the store at ``path``: ``"missing"``; ``"mismatch"`` (torn, another schema
+    version, or -- when given -- another ``key`` or ``code`` version); ``"partial"`` (not complete);
+    ``"damaged"`` (complete, but with ``verify`` its data, metadata, root attrs or summary no longer
+    match what it recorded: :func:`~pipeline.store.checksums.damage`); ``"complete"``. ``why`` says
+    what is wrong ("" when complete). The runner and :func:`open_checked` both decide by it."""
     attrs = read_attrs(path)
     if attrs is None:
-        return "mismatch" if exists(path) else "missing"
-    if attrs.get("cache_key") != key or attrs.get("schema_version") != SCHEMA_VERSION:
-        return "mismatch"
+        return ("mismatch", "no readable store there") if exists(path) else ("missing", "no store there")
+    if attrs.get("schema_version") != SCHEMA_VERSION:
+        return "mismatch", f"schema version {attrs.get('schema_version')!r}, this code reads {SCHEMA_VERSION}"
+    if key is not None and attrs.get("cache_key") != key:
+        return "mismatch", "it was computed for another configuration (its cache_key differs)"
     if code is not None and attrs.get("code_version") != code:
-        return "mismatch"
+        return "mismatch", "it was computed by another code version"
     if attrs.get("complete") is not True:
-        return "partial"
-    if verify and damage(path) is not None:
-        return "damaged"
-    return "complete"
+        return "partial", "it is incomplete (a run is going on or was interrupted)"
+    why = damage(path) if verify else None
+    if why is not None:
+        return "damaged", why
+    return "complete", ""
+
+
+def status(path: str, key: str | None = None, code: str | None = None, *, verify: bool = True) -> str:
+    """The state of :func:`check` alone."""
+    return check(path, key, code, verify=verify)[0]
 
 
 def done_mask(path: str) -> np.ndarray:
@@ -68,27 +80,20 @@ def open_dataset(path: str):
     return xr.open_zarr(path)
 
 
-def open_checked(path: str, *, verify: bool = True):
-    """Open a store with ``xarray.open_zarr``, refusing (:class:`IncompleteStore`,
-    :class:`DamagedStore`) one that is missing, not complete, of another schema version, or
-    (``verify``: every array re-hashed) whose data no longer match the checksums recorded when it
-    was completed (a truncated, garbled or deleted chunk)."""
-    attrs = read_attrs(path)
-    if attrs is None or not exists(path):
+def open_checked(path: str, key: str | None = None, code: str | None = None, *, verify: bool = True):
+    """Open a store with ``xarray.open_zarr`` after :func:`check` (the runner's own test): refuse
+    with :class:`IncompleteStore` one that is missing or not complete, with :class:`DamagedStore`
+    one of another schema, key or code version, or (``verify``: everything re-hashed) whose data,
+    metadata, root attrs or summary no longer match what it recorded."""
+    state, why = check(path, key, code, verify=verify)
+    if state == "missing":
         raise IncompleteStore(f"no store at {path}: run `python -m pipeline` with the same overrides first")
-    if attrs.get("complete") is not True:
+    if state == "partial":
         raise IncompleteStore(
-            f"store {path} is incomplete (a run is going on or was interrupted): rerun the same "
-            "`python -m pipeline` command to finish it"
+            f"store {path}: {why}: rerun the same `python -m pipeline` command to finish it"
         )
-    if attrs.get("schema_version") != SCHEMA_VERSION:
+    if state != "complete":
         raise DamagedStore(
-            f"store {path} has schema version {attrs.get('schema_version')!r}, this code reads "
-            f"{SCHEMA_VERSION}: rerun the `python -m pipeline` command that made it to rebuild it"
-        )
-    why = damage(path) if verify else None
-    if why is not None:
-        raise DamagedStore(
-            f"store {path} is damaged ({why}): rerun the same `python -m pipeline` command to recompute it"
+            f"store {path} cannot be used ({why}): rerun the `python -m pipeline` command that makes it"
         )
     return open_dataset(path)

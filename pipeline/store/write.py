@@ -39,6 +39,7 @@ from .checksums import (
     tiles_digest,
 )
 from .errors import DamagedTiles, StoreError
+from .metadata import seal
 from .paths import fs, is_url, summary_path, tmp_path
 
 __all__ = [
@@ -170,8 +171,8 @@ def _template_arrays(ds) -> list[tuple[str, dict, np.ndarray | None]]:
 def _write_template(tmp: str, ds) -> None:
     """The template's metadata, coordinate values and attrs (with ``checksums`` of the coordinates:
     full sha256 of the values written, in the stored dtype) at ``tmp``, in one pass on zarr's event
-    loop: xarray's ``to_zarr(compute=False)`` does the same array by array and took 0.10 s of the
-    0.16 s of a 1024^2 steps template (13 arrays); this takes 0.05 s."""
+    loop, where xarray's ``to_zarr(compute=False)`` goes array by array (tests/test_store.py checks
+    that the result is the same)."""
     import asyncio
 
     import zarr.api.asynchronous as za
@@ -197,6 +198,7 @@ def _write_template(tmp: str, ds) -> None:
         await group.update_attributes({"checksums": dict(sorted(sums.items()))})
 
     sync(build())
+    seal(group(tmp, "r+"), tmp)  # the template's metadata and provenance are final now
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
@@ -304,9 +306,11 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     zarr.consolidate_metadata(path, zarr_format=2)
 
 
-def publish(path: str, ds) -> None:
-    """Write a whole (small, in-memory) dataset as a complete store: temp dir, then rename."""
-
+def publish(path: str, ds, summary: dict | None = None) -> None:
+    """Write a whole (small, in-memory) dataset as a complete store: temp dir, then rename; its
+    ``summary`` (a dict) first, as JSON next to it, so that a published store always has it (sealed
+    with the store: :func:`pipeline.store.metadata.seal`)."""
+    text = write_summary(path, summary) if summary is not None else None
     ds = ds.copy()
     # Complete only with its checksums, in the last metadata write (what matters where a URL store
     # is written in place; in a temp dir it is just as true).
@@ -314,19 +318,21 @@ def publish(path: str, ds) -> None:
     with _staged(path, "publish") as tmp:
         ds.to_zarr(tmp, mode="w", consolidated=False, zarr_format=2)
         g = group(tmp, "r+")
+        seal(g, tmp, summary=text)
         g.attrs.update({"checksums": array_sums(g, sorted(n for n, _ in g.arrays())), "complete": True})
 
 
 def write_summary(path: str, summary: dict) -> str:
-    """Write ``summary`` as JSON next to the store (temp file + rename)."""
+    """Write ``summary`` as JSON next to the store (temp file + rename); returns the text written."""
     out = summary_path(path)
+    text = json.dumps(summary, indent=2, sort_keys=True, default=float)
     if is_url(out):
-        f_, p = fs(out)
-        with f_.open(p, "w") as f:
-            json.dump(summary, f, indent=2, sort_keys=True, default=float)
-        return out
+        f, p = fs(out)
+        with f.open(p, "w") as fh:
+            fh.write(text)
+        return text
     tmp = f"{out}.tmp-{os.getpid()}"
-    with open(tmp, "w") as f:
-        json.dump(summary, f, indent=2, sort_keys=True, default=float)
+    with open(tmp, "w") as fh:
+        fh.write(text)
     os.replace(tmp, out)
-    return out
+    return text

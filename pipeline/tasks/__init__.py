@@ -11,28 +11,67 @@ metrics-table: the metrics store for ``gamma`` (or each of ``experiment.gammas``
 
 from __future__ import annotations
 
+from ..config import ConfigError, validate, with_overrides
 from ..config.checks import fail, suggestion
 from ..engine import Executor, Runner
 from .basin import basin, basin_jobs, crisis, gammas
 from .figures import draw_all
 from .metrics_table import metrics_table
 
-__all__ = ["run_task", "check_plan", "basin", "basin_jobs", "crisis", "draw_all", "gammas", "metrics_table"]
+__all__ = [
+    "run_task",
+    "check_plan",
+    "derived_configs",
+    "basin",
+    "basin_jobs",
+    "crisis",
+    "draw_all",
+    "gammas",
+    "metrics_table",
+]
+
+
+def derived_configs(cfg: dict) -> list[dict]:
+    """Every config the task will run a stage under besides ``cfg`` itself: other slopes, grid
+    presets of the experiment, the figures' grids, the sweep's distance grids."""
+    from ..figures import FIGURES
+    from ..stages import STAGES
+    from .figures import need_config
+
+    task, out = cfg["task"], []
+    if task in ("basin", "paper"):
+        out += [c for _, c in basin_jobs(cfg)]
+    if task == "metrics-table":
+        out += [with_overrides(cfg, g) for g in gammas(cfg)]
+    if task in ("crisis", "paper"):
+        out += [c for _, c in STAGES["sweep"].inputs(cfg).values()]
+    if task in ("figures", "paper"):
+        out += [need_config(cfg, n) for spec in FIGURES for n in spec.needs]
+    return out
 
 
 def check_plan(cfg: dict) -> None:
-    """What the config check cannot know below this layer: ``figures.only`` names figures that
-    exist. :class:`~pipeline.config.ConfigError` (one line) otherwise."""
+    """What the config check cannot know below this layer, before anything is written:
+    ``figures.only`` names figures that exist, and every config the task derives (other slopes and
+    grid presets) is valid too. :class:`~pipeline.config.ConfigError` (one line) otherwise."""
     from ..figures import FIGURES
 
     names = [spec.name for spec in FIGURES]
     for name in cfg["figures"]["only"]:
         if name not in names:
-            fail(
-                "figures.only",
-                "names of pipeline.figures.FIGURES: " + " | ".join(names) + suggestion(name, names),
-                name,
-            )
+            allowed = "names of pipeline.figures.FIGURES: " + " | ".join(names) + suggestion(name, names)
+            fail("figures.only", allowed, name)
+    seen = set()
+    for c in derived_configs(cfg):
+        tag = (c["gamma"], repr(c["grid"]))
+        if tag in seen:
+            continue
+        seen.add(tag)
+        try:
+            validate(c, preflight=False)
+        except ConfigError as exc:
+            where = f"gamma={c['gamma']:g} on a {c['grid']['shape']} grid"
+            raise ConfigError(f"{exc} [in this task's job for {where}]") from None
 
 
 def run_task(cfg: dict, run_dir: str) -> list:
