@@ -1,5 +1,5 @@
-# walkbasin: main configuration. The schema (types, defaults, range checks) is pipeline/config.py;
-# this file picks the group defaults. Every key is documented in README.md.
+# walkbasin: main configuration. The schema (types, defaults, range checks) is pipeline/config/schema.py;
+# this file picks the group defaults. Every key is documented in docs/configuration.md.
 defaults:
   - walkbasin_schema
   - grid: default
@@ -22,7 +22,7 @@ hydra:
     header: |
       walkbasin: the basin of attraction of passive dynamic walking (Obayashi et al.), stage by stage.
 
-      python -m pipeline [key=value ...] [--multirun]   (README.md documents every key)
+      python -m pipeline [key=value ...] [--multirun]   (docs/configuration.md documents every key)
       task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table
     footer: |
       Examples: python -m pipeline grid=smoke

@@ -4,7 +4,7 @@
 :class:`Need` ``(stage, gamma, grid)``) and ``draw(data) -> Figure`` where ``data`` maps each Need to an
 opened ``xarray.Dataset``. ``save(fig, outdir, name)`` writes PNG and PDF.
 
-Variables read, per store (beyond docs/DATA.md where it is silent):
+Variables read, per store (beyond docs/data.md where it is silent):
 
 - ``steps`` (grids "section", "rotated", "fig07", "zoom_fig05a", "zoom_fig05b", "zoom_fig07"): 1-D
   coords ``x``, ``y`` (cell centres, frame of attrs ``frame``), ``steps``, ``in_basin``, ``fall``;

@@ -63,7 +63,7 @@ def areas_alpha(data):
     grid_err = np.array([scalar(d, "alpha_grid_err", np.nan) for _, d in st])
     if np.isfinite(grid_err).any():
         # The fit's standard error alone understates alpha's spread between independent grids
-        # (README: up to 0.02 where it says 0.005-0.009): the wide pale bar adds the
+        # (docs/metrics.md: up to 0.02 where it says 0.005-0.009): the wide pale bar adds the
         # grid-convergence error in quadrature.
         total = np.hypot(np.nan_to_num(err), np.nan_to_num(grid_err))
         ax2.errorbar(

@@ -37,7 +37,7 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
     ``timeout`` seconds, then :class:`StoreError` says which file to remove.
     """
     if is_url(path):
-        # No O_EXCL on object stores: one writer per store is the user's to arrange there (README).
+        # No O_EXCL on object stores: one writer per store is the user's to arrange there (docs/clusters.md).
         yield
         return
     lock_path = path + ".lock"

@@ -1,12 +1,12 @@
 """Numbers for "thin and fractal-like": areas, uncertainty exponents, basin entropy, widths, distances.
 
-Pure functions over gridded arrays (no IO). Grid layout follows ``docs/DATA.md``: 2-D arrays have
+Pure functions over gridded arrays (no IO). Grid layout follows ``docs/data.md``: 2-D arrays have
 dims ``("y", "x")``, i.e. ``array[j, i]`` sits at the cell centre ``(x[i], y[j])`` of a uniform grid;
 ``frame = "section"`` means ``x = theta1``, ``y = theta1'``; ``frame = "rotated"`` means
 ``x = u = theta1 + theta1'``, ``y = v = theta1 - theta1'``. Areas, widths and distances are always
 returned in *section* units (rad^2, rad, Euclidean in ``(theta1, theta1')``), whatever the frame.
 
-Labels for walker grids (``docs/DATA.md`` ``steps`` stores): the two-colour picture ``in_basin``
+Labels for walker grids (``docs/data.md`` ``steps`` stores): the two-colour picture ``in_basin``
 (B against everything else) for the uncertainty exponent of the boundary of B, ``steps >= 1`` for
 D (whose boundary is smooth: alpha ~ 1), and :func:`step_classes` (falls after 0..K-1 steps, after
 >= K steps, in B) for the basin entropy, whose fractal test needs more than two colours to exceed

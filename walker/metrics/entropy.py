@@ -63,7 +63,7 @@ def basin_entropy(labels, box):
 def step_classes(steps, in_basin, n_classes):
     """Labels for walker grids: what happens to each initial condition.
 
-    ``steps``: steps before falling (``docs/DATA.md`` ``steps``); ``in_basin``: boolean B;
+    ``steps``: steps before falling (``docs/data.md`` ``steps``); ``in_basin``: boolean B;
     ``n_classes`` = K >= 1. Returns int16 labels: ``k`` for "falls after k steps" (k = 0..K-1),
     ``K`` for "falls after >= K steps" (lumped: deep pre-images of D are too thin to resolve
     separately), ``K + 1`` for "in B". ``K = 0`` gives the two-colour labelling 0 = falls (after

@@ -1,7 +1,7 @@
 """Every number of "thin and fractal-like" for one grid of step counts, in one call.
 
 :func:`grid_metrics` measures, on a steps grid (``steps``, ``in_basin`` on cell-centre axes ``x``,
-``y`` of a frame; ``docs/DATA.md``): the areas of D, B and S^-n(D) with their grid-convergence
+``y`` of a frame; ``docs/data.md``): the areas of D, B and S^-n(D) with their grid-convergence
 errors, the uncertainty exponent of B's boundary (two fits and its grid-convergence error), the basin
 entropies, and the widths of D and B across W^cs. The rules are in :data:`ERROR_RULE` and
 :data:`CLASS_RULE`; each piece is the function of this package named in :class:`GridMetrics`.
