@@ -42,3 +42,7 @@ plugins:
             heading_level: 2
             docstring_style: google
             filters: ["!^_"]
+validation:
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
