@@ -9,7 +9,7 @@ import platform
 import shlex
 import sys
 
-__all__ = ["machine", "write_section"]
+__all__ = ["machine", "markdown_table", "write_section"]
 
 PAGE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs", "benchmarks.md")
 
@@ -37,9 +37,7 @@ def write_section(name: str, title: str, body: str, page: str = PAGE) -> str:
     begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
     command = " ".join(["python", *map(shlex.quote, sys.argv)])
     stamp = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    section = (
-        f"{begin}\n## {title}\n\n*{stamp}, {machine()}.* Command: `{command}`\n\n{body.rstrip()}\n{end}"
-    )
+    section = f"{begin}\n## {title}\n\n*{stamp}, {machine()}.* Command: `{command}`\n\n{body.rstrip()}\n{end}"
     text = open(page).read() if os.path.exists(page) else "# Benchmarks\n"
     if begin in text and end in text:
         head, _, rest = text.partition(begin)
@@ -49,3 +47,10 @@ def write_section(name: str, title: str, body: str, page: str = PAGE) -> str:
     with open(page, "w") as fh:
         fh.write(text)
     return page
+
+
+def markdown_table(header, rows) -> str:
+    """A Markdown table of ``header`` (column names) and ``rows`` (sequences of cells, any type)."""
+    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+    return "\n".join(lines)

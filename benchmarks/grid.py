@@ -29,6 +29,7 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "wa
 
 import numpy as np  # noqa: E402
 import psutil  # noqa: E402
+from _report import markdown_table, write_section  # noqa: E402
 
 GAMMA = 0.011
 
@@ -110,9 +111,10 @@ def walker_run(cfg):
     return time.perf_counter() - t0, out
 
 
-def measure(size, n_max, chunk, repeats=1, threads=0) -> str:
-    """One table row: pipeline and walker-alone timings (best of ``repeats``, the two alternating so
-    that load from elsewhere hits both alike), overhead, peak memory, basin fraction."""
+def measure(size, n_max, chunk, repeats=1, threads=0) -> list:
+    """One table row (cells of :data:`HEADER`, then whether the pipeline's steps equal walker's):
+    pipeline and walker-alone timings (best of ``repeats``, the two alternating so that load from
+    elsewhere hits both alike), overhead, peak memory, basin fraction."""
     import xarray as xr
 
     best = [np.inf, np.inf, np.inf]
@@ -130,12 +132,29 @@ def measure(size, n_max, chunk, repeats=1, threads=0) -> str:
         peak = max(peak, mem.peak_mib)
     wall_p, wall_s, wall_w = best
     n = size * size
-    return (
-        f"{size:>5}^2 {n_max:>5} {wall_p:>10.2f} {n / wall_p:>10.0f} "
-        f"{wall_w:>9.2f} {n / wall_w:>10.0f} {wall_s / wall_w - 1:>7.1%} {wall_p / wall_w - 1:>7.1%} "
-        f"{peak:>8.0f} {float((out[0] >= n_max).mean()):>6.3f}"
-        + ("" if same else "  (MISMATCH pipeline vs walker!)")
-    )
+    return [
+        f"{size}^2",
+        n_max,
+        f"{wall_p:.2f}",
+        f"{n / wall_p:.0f}",
+        f"{wall_w:.2f}",
+        f"{n / wall_w:.0f}",
+        f"{wall_s / wall_w - 1:.1%}",
+        f"{wall_p / wall_w - 1:.1%}",
+        f"{peak:.0f}",
+        f"{float((out[0] >= n_max).mean()):.3f}",
+        "yes" if same else "NO (MISMATCH pipeline vs walker!)",
+    ]
+
+
+HEADER = ("size", "n_max", "pipeline s", "pts/s", "walker s", "pts/s", "ovh", "ovh+att", "peak MiB", "in B")
+WIDTHS = (6, 5, 10, 10, 9, 10, 7, 7, 8, 6)
+
+
+def fixed_width(cells) -> str:
+    """One line of the printed table: the first len(WIDTHS) cells right-aligned, then a mismatch note."""
+    line = " ".join(f"{c!s:>{w}}" for c, w in zip(cells, WIDTHS, strict=False))
+    return line + ("" if len(cells) <= len(WIDTHS) or cells[len(WIDTHS)] == "yes" else "  " + cells[-1])
 
 
 def main(argv=None):
@@ -147,6 +166,9 @@ def main(argv=None):
     ap.add_argument("--chunk", type=int, default=256, help="tile size (at most size/4: >= 16 tiles)")
     ap.add_argument("--repeats", type=int, default=3, help="best of this many runs of each")
     ap.add_argument("--threads", type=int, default=0, help="dask threads (0: the pipeline's default)")
+    ap.add_argument(
+        "--no-write", dest="write", action="store_false", help="print only (no section in docs/benchmarks.md)"
+    )
     args = ap.parse_args(argv)
 
     import walker
@@ -155,14 +177,21 @@ def main(argv=None):
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), GAMMA, 5)
     with tempfile.TemporaryDirectory() as tmp:  # imports (dask.array, zarr, xarray) are not throughput
         pipeline_run(32, 5, 16, tmp)
-    print(f"cores: {os.cpu_count()}, gamma={GAMMA}, rotated window, tiles <= {args.chunk}^2 (>= 16 tiles)")
-    print(
-        f"{'size':>6} {'n_max':>5} {'pipeline s':>10} {'pts/s':>10} {'walker s':>9} {'pts/s':>10} "
-        f"{'ovh':>7} {'ovh+att':>7} {'peak MiB':>8} {'in B':>6}"
-    )
+    title = f"cores: {os.cpu_count()}, gamma={GAMMA}, rotated window, tiles <= {args.chunk}^2 (>= 16 tiles)"
+    print(title)
+    print(fixed_width(HEADER))
     runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200]
+    rows = []
     for n_max, size in runs:
-        print(measure(size, n_max, args.chunk, args.repeats, args.threads))
+        rows.append(measure(size, n_max, args.chunk, args.repeats, args.threads))
+        print(fixed_width(rows[-1]), flush=True)
+    if args.write:
+        body = (
+            f"{title}; best of {args.repeats}. *ovh*: the steps stage over walker alone; *ovh+att*: with "
+            "the attractor stage it needs first; *same*: the stored steps equal walker's.\n\n"
+            + markdown_table((*HEADER, "same"), rows)
+        )
+        print("wrote", write_section("grid", "Steps grids: pipeline against walker alone", body))
 
 
 if __name__ == "__main__":
