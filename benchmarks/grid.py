@@ -14,6 +14,8 @@ stage's own time over walker alone; ``ovh+att``: with the attractor stage that t
 first (the stable orbit for early capture; walker alone is handed that orbit). ``--threads``: dask
 threads (default: the pipeline's, cores + 1).
 Targets on 2 cores: 1024^2 <= 60 s, overhead <= 10 %, peak memory <= 1 GiB and flat in the grid size.
+At the end the table goes into ``docs/benchmarks.md`` (section ``grid``, with date, machine and
+command; ``--no-write``: print only).
 """
 
 from __future__ import annotations

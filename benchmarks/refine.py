@@ -50,6 +50,9 @@ cost a little more to compress than refined ones).
 compares the audit's estimate of the disagreement (``walker.refine.audit_summary``, with its 95 %
 upper bound) with the disagreement measured in the run without the audit, and gives the audited
 run's own disagreement (lower: the audit corrects what it finds) and speedup.
+
+At the end the table, with the lines under its rows as a list, goes into ``docs/benchmarks.md``
+(section ``refine``, with date, machine and command; ``--no-write``: print only).
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ import time
 os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "walkbasin_numba"))
 
 import numpy as np  # noqa: E402
+from _report import markdown_table, write_section  # noqa: E402
 
 
 def _tile_side(size, chunk) -> int:
@@ -144,9 +148,10 @@ def paired_row(full_walls, ref_walls) -> str:
 
 def measure(
     size, gamma, chunk, refines, margins, capture, bound, repeats, audit=0.0, breakdown=False, fixed=False
-) -> list[str]:
+) -> list:
     """The rows of one size and gamma: the full run against every refined case ``(R, M)`` of
-    ``refines`` x ``margins``, all run in the same rounds."""
+    ``refines`` x ``margins``, all run in the same rounds. A row is a list of the cells of
+    :data:`HEADER`, or a string: a note on the row above it."""
     root = tempfile.mkdtemp(prefix="walkbasin_refine_")
     cases = [(r, m) for r in refines for m in margins]
     try:
@@ -402,19 +407,71 @@ def _wrong_features(full, ref, chunk) -> list[str]:
     ]
 
 
-def _row(size, gamma, margin, full, t_full, ref, t_ref, bound, kernel) -> str:
+HEADER = (
+    "size",
+    "gamma",
+    "R/M",
+    "differ",
+    "B differ",
+    "computed",
+    "full s",
+    "ref s",
+    "wall x",
+    "fullcpu",
+    "refcpu",
+    "cpu x",
+    "end=",
+    "in B",
+    "kernel",
+    "bound",
+)
+WIDTHS = (6, 7, 6, 9, 9, 9, 7, 7, 7, 7, 7, 7, 5, 6, 7, 7)
+
+
+def fixed_width(cells) -> str:
+    """A row of the printed table: every cell right-aligned in its column."""
+    return " ".join(f"{c!s:>{w}}" for c, w in zip(cells, WIDTHS, strict=True))
+
+
+def _row(size, gamma, margin, full, t_full, ref, t_ref, bound, kernel) -> list:
+    """The cells of :data:`HEADER` for one refined case against the full run."""
     differ = _wrong(full, ref)
     d_b = np.mean(full["in_basin"].values != ref["in_basin"].values)
     comp = ref["computed"].values
     same_end = np.array_equal(
         full["theta1_end"].values[comp], ref["theta1_end"].values[comp]
     ) and np.array_equal(full["dtheta1_end"].values[comp], ref["dtheta1_end"].values[comp])
-    return (
-        f"{size:>5}^2 {gamma:>7g} {margin:>6} {np.mean(differ):>9.3%} {d_b:>9.3%} {comp.mean():>9.2%} "
-        f"{t_full[0]:>7.1f} {t_ref[0]:>7.1f} {t_full[0] / t_ref[0]:>6.2f}x "
-        f"{t_full[1]:>7.1f} {t_ref[1]:>7.1f} {t_full[1] / t_ref[1]:>6.2f}x {'yes' if same_end else 'NO':>5} "
-        f"{full['in_basin'].values.mean():>6.3f} {kernel:>6.2f}x {bound:>6.2f}x"
-    )
+    return [
+        f"{size}^2",
+        f"{gamma:g}",
+        margin,
+        f"{np.mean(differ):.3%}",
+        f"{d_b:.3%}",
+        f"{comp.mean():.2%}",
+        f"{t_full[0]:.1f}",
+        f"{t_ref[0]:.1f}",
+        f"{t_full[0] / t_ref[0]:.2f}x",
+        f"{t_full[1]:.1f}",
+        f"{t_ref[1]:.1f}",
+        f"{t_full[1] / t_ref[1]:.2f}x",
+        "yes" if same_end else "NO",
+        f"{full['in_basin'].values.mean():.3f}",
+        f"{kernel:.2f}x",
+        f"{bound:.2f}x",
+    ]
+
+
+def markdown(rows) -> str:
+    """The rows of :func:`measure` as Markdown: a table of the cases, then each case's notes (the
+    lines printed under its row) as a list."""
+    cases = [r for r in rows if not isinstance(r, str)]
+    notes, last = [], None
+    for r in rows:
+        if isinstance(r, str):
+            notes.append(f"- {last[0]}, gamma {last[1]}, R/M {last[2]}: {' '.join(r.split())}")
+        else:
+            last = r
+    return markdown_table(HEADER, cases) + ("\n\n" + "\n".join(notes) if notes else "")
 
 
 def _audit_row(p, full, ref, t_full, aud, t_aud) -> str:
@@ -470,28 +527,31 @@ def main(argv=None):
         help="lines per refined case: the same runs with the walker replaced by a lookup (pipeline cost), "
         "and with the walker but no tile writes (a bound for any faster store)",
     )
+    ap.add_argument(
+        "--no-write", dest="write", action="store_false", help="print only (no section in docs/benchmarks.md)"
+    )
     args = ap.parse_args(argv)
 
     import walker
 
     walker.count_steps_serial(np.array([0.2]), np.array([-0.2]), 0.011, 5)  # numba cache
-    print(
+    title = (
         f"cores: {os.cpu_count()}, rotated window, refine (R)={args.refine}, margins (M)={args.margins}, "
         f"capture={'off' if args.no_capture else 'on'}, tiles min({args.chunk}, size/4)^2 "
         f"({args.big_chunk}^2 at {args.big}^2), best of {args.repeats}"
     )
-    print(
-        f"{'size':>6} {'gamma':>7} {'R/M':>6} {'differ':>9} {'B differ':>9} {'computed':>9} "
-        f"{'full s':>7} {'ref s':>7} {'wall x':>7} {'fullcpu':>7} {'refcpu':>7} {'cpu x':>7} "
-        f"{'end=':>5} {'in B':>6} {'kernel':>7} {'bound':>7}"
-    )
+    print(title)
+    print(fixed_width(HEADER))
     runs = [(s, g, args.chunk) for s in args.sizes for g in args.gammas]
     if args.big:
         runs += [(args.big, g, args.big_chunk) for g in args.big_gammas]
+    caps = []
     for size, chunk in sorted({(s, c) for s, _, c in runs}):
         side = _tile_side(size, chunk)
         if side < chunk:  # say so: the rows do not show the tiles
-            print(f"note: tiles of {chunk}^2 capped at {side}^2 for {size}^2 (at least 16 tiles)")
+            caps.append(f"tiles of {chunk}^2 capped at {side}^2 for {size}^2 (at least 16 tiles)")
+            print(f"note: {caps[-1]}")
+    rows = []
     for size, g, chunk in runs:
         for row in measure(
             size,
@@ -506,7 +566,11 @@ def main(argv=None):
             args.breakdown,
             args.fixed_cost,
         ):
-            print(row, flush=True)
+            rows.append(row)
+            print(row if isinstance(row, str) else fixed_width(row), flush=True)
+    if args.write:
+        body = "; ".join([title, *caps]) + ".\n\n" + markdown(rows)
+        print("wrote", write_section("refine", "Boundary refinement against the full grid", body))
 
 
 if __name__ == "__main__":
