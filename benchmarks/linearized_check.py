@@ -9,12 +9,18 @@ Prints:
    beyond PQ) inside T^-1(D), the fraction of PQ inside, the (C1, C2) ranges and a line fit C1(C2);
 3. the linearized solution along PQ (Figs. 10-12: Delta, phi, K, d, ratio) against the paper's claims,
    for the default and the "post" readings;
-4. the linearized Delta against the true step time from the linearized start points (nonlinear flow).
+4. the linearized Delta against the true step time from the linearized start points (nonlinear flow);
+
+then writes them as tables into ``docs/benchmarks.md`` (section ``linearized``; ``--no-write``: print
+only).
 """
 
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
+from _report import markdown_table, write_section
 
 import walker
 from walker import linearized as lin
@@ -49,7 +55,8 @@ def runs(x, mask):
     ]
 
 
-def report_solution(r, label):
+def report_solution(r, label, rows):
+    """Print the linearized solution along PQ under one reading; append its summary row to ``rows``."""
     b = r["on_branch"]
     print(f"3. linearized solution along PQ ('{label}' reading): {b.sum()}/{b.size} points on the branch")
     for i in range(0, r["C2"].size, 25):
@@ -74,9 +81,27 @@ def report_solution(r, label):
     sol = lin.LinearizedSolution(*(r[k] for k in lin.LinearizedSolution._fields))
     res = lin.residuals(r["C1"], r["C2"], GAMMA, sol)
     print(f"  max |residual| of the five equations: {np.nanmax(np.abs(res)):.2e}")
+    rows.append(
+        (
+            label,
+            f"{b.sum()}/{b.size}",
+            f"[{c2.min():.5f}, {c2.max():.5f}]",
+            f"[{phi.min():.3f}, {phi.max():.3f}]",
+            f"[{r['ratio'][b].min():.3f}, {r['ratio'][b].max():.3f}]",
+            f"{K.min():.4f} at phi = {phi[np.argmin(K)]:.3f}",
+            f"{d.min():.4f} at C2 = {c2[np.argmin(d)]:.5f}",
+            f"{np.nanmax(np.abs(res)):.2e}",
+        )
+    )
 
 
-def main():
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument(
+        "--no-write", dest="write", action="store_false", help="print only (no section in docs/benchmarks.md)"
+    )
+    args = ap.parse_args(argv)
+    md, rows = [], []
     print("1. T^-1(D) band in theta1'- along PQ (grid step 0.0005)")
     dgrid = np.arange(-0.7, -0.05, 0.0005)
     for th in np.linspace(lin.PQ_THETA1[0], lin.PQ_THETA1[1], 7):
@@ -86,6 +111,21 @@ def main():
             f"  theta1-={th:+.4f}: band [{dgrid[m].min():+.4f}, {dgrid[m].max():+.4f}]  'pre' {line:+.4f}"
             f"  'post' {line / np.cos(2 * th):+.4f}  W^cu {2 * np.sin((th - GAMMA) / 2):+.4f}"
         )
+        rows.append(
+            (
+                f"{th:+.4f}",
+                f"[{dgrid[m].min():+.4f}, {dgrid[m].max():+.4f}]",
+                f"{line:+.4f}",
+                f"{line / np.cos(2 * th):+.4f}",
+                f"{2 * np.sin((th - GAMMA) / 2):+.4f}",
+            )
+        )
+    md.append(
+        "**1.** T^-1(D) across PQ: the band of theta1'- (grid step 0.0005) whose image takes a step, and "
+    )
+    md.append("where each reading of the line PQ lies at that theta1-:\n\n")
+    header = ("theta1-", "T^-1(D) band in theta1'-", "'pre' line", "'post' line", "W^cu")
+    md.append(markdown_table(header, rows) + "\n\n")
     for th in lin.PQ_THETA1:
         m = in_t_inv_d(np.full_like(dgrid, th), dgrid)
         c1, c2 = lin.c1_c2(th, dgrid[m], GAMMA)
@@ -93,12 +133,17 @@ def main():
             f"  across T^-1(D) at theta1-={th:+.3f}: C2 in [{c2.min():+.5f}, {c2.max():+.5f}],"
             f" C1 in [{c1.min():+.4f}, {c1.max():+.4f}]"
         )
+        md.append(
+            f"- across T^-1(D) at theta1- = {th:+.3f}: C2 in [{c2.min():+.5f}, {c2.max():+.5f}],"
+            f" C1 in [{c1.min():+.4f}, {c1.max():+.4f}]\n"
+        )
 
     print(
         "2. the readings of y = 0.86 x - 0.037 against T^-1(D) (scan step 1e-4 in x, PQ: -0.364 < x < -0.199)"
     )
     x = np.arange(-0.45, -0.10, 1e-4)
     on_pq = (x > lin.PQ_THETA1[0]) & (x < lin.PQ_THETA1[1])
+    rows = []
     for reading in READINGS:
         m = in_t_inv_d(*line_points(x, reading))
         C1, C2 = lin.c1_c2(*lin.segment_pq(GAMMA, 2001, reading=reading), GAMMA)
@@ -109,14 +154,38 @@ def main():
             f" C2 in [{C2.min():+.5f}, {C2.max():+.5f}],"
             f" fit C1 = {icpt:+.4f} {slope:+.2f} C2"
         )
+        rows.append(
+            (
+                reading,
+                ", ".join(f"[{a}, {b}]" for a, b in runs(x, m)),
+                f"{m[on_pq].mean():.3f}",
+                f"[{C1.min():+.4f}, {C1.max():+.4f}]",
+                f"[{C2.min():+.5f}, {C2.max():+.5f}]",
+                f"C1 = {icpt:+.4f} {slope:+.2f} C2",
+            )
+        )
     print("  (paper: C1 = -0.2 + 13.3 C2, 0.0038 < C2 < 0.075, -0.45 < C1 < -0.22)")
     ends = np.array(lin.PQ_THETA1)
     t2 = lin.PQ_SLOPE * ends + lin.PQ_INTERCEPT
     print(f"  x=theta1'-, y=theta1- (swapped, without the jump): ends in T^-1(D) {in_t_inv_d(t2, ends)}")
+    md.append(
+        "\n**2.** The readings of the line y = 0.86 x - 0.037 against T^-1(D) (x scanned in steps of 1e-4;"
+    )
+    md.append(" PQ is -0.364 < x < -0.199). Paper: C1 = -0.2 + 13.3 C2, 0.0038 < C2 < 0.075,")
+    md.append(" -0.45 < C1 < -0.22.\n\n")
+    header = ("reading", "x inside T^-1(D)", "fraction of PQ inside", "C1 on PQ", "C2 on PQ", "line fit")
+    md.append(markdown_table(header, rows) + "\n\n")
 
     r = lin.along_segment(GAMMA, 201)
-    report_solution(r, "swapped")
-    report_solution(lin.along_segment(GAMMA, 201, reading="post"), "post")
+    rows = []
+    report_solution(r, "swapped", rows)
+    report_solution(lin.along_segment(GAMMA, 201, reading="post"), "post", rows)
+    md.append(
+        "**3.** The linearized solution along PQ (201 points) against the paper's claims (C2 0.0038..0.075,"
+    )
+    md.append(" phi in pi/2..3pi/2, ratio 0.95..1.16, K smallest near phi = pi):\n\n")
+    header = ("reading", "on the branch", "C2", "phi", "ratio", "K smallest", "d smallest", "max residual")
+    md.append(markdown_table(header, rows) + "\n\n")
 
     print("4. linearized Delta vs the true step from P'Q' (nonlinear flow, 'swapped' reading)")
     chk = lin.nonlinear_check(
@@ -132,19 +201,30 @@ def main():
     b = r["on_branch"]
     stepped = b & (chk["fall"] == 0)
     rel = np.abs(chk["delta_error"][stepped]) / r["delta"][stepped]
-    print(
-        f"  on the branch: {stepped.sum()}/{b.sum()} linearized start points take a true step;"
+    summary = (
+        f"on the branch: {stepped.sum()}/{b.sum()} linearized start points take a true step;"
         f" relative step-time error median {np.median(rel):.3f}, max {rel.max():.3f};"
         f" end-point error median {np.median(chk['end_error'][stepped]):.4f},"
         f" max {chk['end_error'][stepped].max():.4f} rad"
     )
+    print("  " + summary)
+    md.append(
+        "**4.** The linearized Delta against the true step from P'Q' (nonlinear flow, 'swapped' reading): "
+    )
+    md.append(summary)
     fell = b & (chk["fall"] != 0)
     if fell.any():
-        print(
-            f"  falls (codes {sorted(set(chk['fall'][fell].tolist()))}) for C2 >= {r['C2'][fell].min():.5f},"
+        falls = (
+            f"falls (codes {sorted(set(chk['fall'][fell].tolist()))}) for C2 >= {r['C2'][fell].min():.5f},"
             f" theta1(-D) >= {r['theta1_start'][fell].min():.3f}:"
             " the linearization is poor far from the saddle"
         )
+        print("  " + falls)
+        md.append("; " + falls)
+    md.append(".\n")
+    if args.write:
+        title = "The linearized U^-1 along the segment PQ (gamma = 0.011)"
+        print("wrote", write_section("linearized", title, "".join(md)))
 
 
 if __name__ == "__main__":
