@@ -1,6 +1,8 @@
 site_name: walkbasin
 site_description: The basin of attraction of passive dynamic walking (simplest walking model), after Obayashi, Aoi, Tsuchiya and Kokubu
 docs_dir: docs
+exclude_docs: |
+  _ext/
 theme:
   name: material
   features:
@@ -35,6 +37,8 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions:
+              - docs/_ext/sphinx_roles.py:SphinxRoles
             show_source: false
             show_root_heading: true
             show_root_full_path: true
