@@ -1,4 +1,4 @@
-"""Boundary refinement (pipeline.refine): exact where its safety rule promises, on synthetic labels and
+"""Boundary refinement (walker.refine): exact where its safety rule promises, on synthetic labels and
 on the smoke grid with the real kernel."""
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 After every fault the stores are compared bit for bit (every array, every attr but ``created``) to
 a clean run of the same config. Faults are injected with the test hooks of :mod:`pipeline.store`
-(``WALKBASIN_TEST_KILL_AT``, ``WALKBASIN_TEST_ENOSPC_AFTER_TILES``) and :mod:`pipeline.run`
+(``WALKBASIN_TEST_KILL_AT``, ``WALKBASIN_TEST_ENOSPC_AFTER_TILES``) and :mod:`pipeline.engine`
 (``WALKBASIN_TEST_KILL_AFTER_TILES``, ``WALKBASIN_TEST_TILE_DELAY``), with SIGKILL sent from here,
 or by editing the files of a finished store.
 """

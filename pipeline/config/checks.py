@@ -160,7 +160,7 @@ class Choice(Check):
 
     @property
     def text(self) -> str:
-        return self.prefix + " | ".join(map(str, self._options()))
+        return self.prefix + " | ".join(str(o) for o in self._options() if o != "")
 
     def __call__(self, key, value, cfg):
         opts = self._options()

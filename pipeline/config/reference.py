@@ -27,6 +27,8 @@ GROUPS = {
 
 def _default(f) -> str:
     value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+    if isinstance(value, bool):
+        return f"`{str(value).lower()}`"  # as the command line writes it
     return f"`{value!r}`" if not isinstance(value, str) else f'`"{value}"`'
 
 
