@@ -117,22 +117,23 @@ def _app(cfg: DictConfig) -> None:
 
 
 def _job(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+
+    from .config import apply_grid_choice
     from .tasks import check_plan, run_task
 
     try:
-        c = validate(cfg)
+        c = apply_grid_choice(validate(cfg), HydraConfig.get().overrides.task)
         check_plan(c)
     except ConfigError as exc:
         # SystemExit passes through Hydra's job runner without its "Error executing job" report.
         print(str(exc), file=sys.stderr)
         raise SystemExit(2) from None
-    from hydra.core.hydra_config import HydraConfig
-
     run_dir = HydraConfig.get().runtime.output_dir
     from .engine import ClusterError
 
     try:
-        results = run_task(c, run_dir)
+        runner = run_task(c, run_dir)
     except ClusterError as exc:
         print(str(exc), file=sys.stderr)
         raise SystemExit(2) from None
@@ -141,6 +142,7 @@ def _job(cfg: DictConfig) -> None:
         # are left incomplete (never read as results) and resumable: rerun the same command.
         print(storage_error(exc), file=sys.stderr)
         raise SystemExit(2) from None
+    results = runner.results
     counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
     from .store import normalize_root
 
@@ -152,6 +154,30 @@ def _job(cfg: DictConfig) -> None:
     for r in results:
         print(f"  {r.stage:<10} {r.status:<8} {r.path}")
     print(f"run dir (logs, figures): {os.path.abspath(run_dir)}")
+    _report_task(c, runner, HydraConfig.get().overrides.task)
+
+
+def _report_task(c: dict, runner, overrides) -> None:
+    """What a task found that its stores hold (the crisis: gamma_c and the period doublings), and
+    the overrides it did not use; an unfound gamma_c is an error (exit 1, the store kept)."""
+    from .store import read_attrs
+    from .tasks import unused_overrides
+
+    unused = unused_overrides(c, overrides, runner.jobs)
+    if unused:
+        print(f"not used by task={c['task']}: {' '.join(unused)} (no store this task made reads them)")
+    sweep = [r for r in runner.results if r.stage == "sweep"]
+    if sweep:
+        a = read_attrs(sweep[-1].path) or {}
+        doublings = ", ".join(f"{g:.6g}" for g in a.get("period_doublings", [])) or "none located"
+        print(f"period doublings at gamma = {doublings}")
+        if a.get("crisis_error"):
+            print(f"crisis error: gamma_c not found: {a['crisis_error']}", file=sys.stderr)
+            raise SystemExit(1)
+        lo, hi = a["gamma_c_lo"], a["gamma_c_hi"]
+        print(
+            f"boundary crisis: gamma_c = {a['gamma_c']:.8g} in [{lo:.8g}, {hi:.8g}] ({a['crisis_criterion']})"
+        )
 
 
 def check(overrides=(), *, check_dask: bool = False):
@@ -159,11 +185,11 @@ def check(overrides=(), *, check_dask: bool = False):
     anything (:func:`pipeline.config.compose`, then :func:`pipeline.tasks.check_plan`); returns the
     composed DictConfig. Any mistake raises :class:`~pipeline.config.ConfigError` with the one line
     the CLI prints."""
-    from .config import compose, to_plain
+    from .config import apply_grid_choice, compose, to_plain
     from .tasks import check_plan
 
     cfg = compose(overrides, check_dask=check_dask)
-    check_plan(to_plain(cfg))
+    check_plan(apply_grid_choice(to_plain(cfg), overrides))
     return cfg
 
 

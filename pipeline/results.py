@@ -24,9 +24,19 @@ def compose(overrides=(), gamma: float | None = None) -> dict:
     return compose_plain(overrides, gamma)
 
 
+def _known(stage: str) -> str:
+    """``stage`` if it is a stage's name, else ValueError naming the stages (and the closest one)."""
+    from .config import suggestion
+    from .stages import STAGES
+
+    if stage not in STAGES:
+        raise ValueError(f"unknown stage {stage!r}{suggestion(stage, STAGES)}; stages: {', '.join(STAGES)}")
+    return stage
+
+
 def path(stage: str, gamma: float | None = None, overrides=()) -> str:
     """Path of the store of ``stage`` for this config (whether or not it exists)."""
-    return stage_path(stage, compose(overrides, gamma))
+    return stage_path(_known(stage), compose(overrides, gamma))
 
 
 def open_path(store_path: str, *, verify: bool = True):
@@ -54,6 +64,7 @@ def command(stage: str, gamma: float | None = None, overrides=()) -> str:
 def open(stage: str, gamma: float | None = None, overrides=()):  # noqa: A001 - the natural name here
     """Open the complete store of ``stage`` for the config given by ``overrides`` and ``gamma``;
     :class:`IncompleteStore` (or :class:`DamagedStore`) naming the command that makes it."""
+    _known(stage)
     cfg = compose(overrides, gamma)
     try:
         # the runner's own check: this config's key and this code's version, complete, digests

@@ -7,7 +7,7 @@ integrator settings) and Hydra/OmegaConf.
 
 from .checks import ConfigError, suggestion
 from .compose import compose, compose_plain, register, shape_error
-from .grids import load_grid, relevant_grid, with_overrides
+from .grids import apply_grid_choice, load_grid, relevant_grid, with_overrides
 from .keys import known_keys, unknown_key_message
 from .presets import CONF_DIR, known_grids, known_presets
 from .schema import (
@@ -56,6 +56,7 @@ __all__ = [
     "compose_plain",
     "register",
     "shape_error",
+    "apply_grid_choice",
     "load_grid",
     "relevant_grid",
     "with_overrides",

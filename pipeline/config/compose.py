@@ -124,5 +124,7 @@ def compose(overrides=(), *, check_dask: bool = False, preflight: bool = True):
 
 def compose_plain(overrides=(), gamma: float | None = None) -> dict:
     """The resolved, validated plain config for CLI-style ``overrides`` (and ``gamma``)."""
+    from .grids import apply_grid_choice
+
     ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
-    return to_plain(compose(ov, check_dask=False))
+    return apply_grid_choice(to_plain(compose(ov, check_dask=False)), ov)

@@ -13,7 +13,21 @@ import walker.grid as wgrid
 from .presets import known_grids, preset_path
 from .schema import GridConf
 
-__all__ = ["load_grid", "with_overrides", "relevant_grid", "window", "axes", "points", "points_at"]
+__all__ = [
+    "FIGURE_TASKS",
+    "load_grid",
+    "with_overrides",
+    "grid_choice",
+    "apply_grid_choice",
+    "relevant_grid",
+    "window",
+    "axes",
+    "points",
+    "points_at",
+]
+
+# Tasks whose figures need grids of their own presets (sections, zooms, Fig. 7).
+FIGURE_TASKS = ("figures", "paper")
 
 
 def load_grid(name: str) -> dict:
@@ -52,6 +66,24 @@ def with_overrides(cfg: dict, gamma: float | None = None, grid: str | None = Non
             small = load_grid(override)
             out["grid"].update(shape=small["shape"], chunk=small["chunk"])
     return out
+
+
+def grid_choice(overrides) -> str | None:
+    """The grid preset named on the command line (``grid=NAME`` among ``overrides``), if any."""
+    names = [o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0].lstrip("+") == "grid" and "=" in o]
+    return names[-1] if names else None
+
+
+def apply_grid_choice(cfg: dict, overrides) -> dict:
+    """``cfg`` where a grid preset chosen on the command line reaches every grid: for the tasks that
+    draw figures, ``grid=NAME`` with ``experiment.grid_override`` unset gives each preset the task
+    computes (sections, zooms, Fig. 7) NAME's shape and chunk, as ``experiment.grid_override=NAME``
+    would (``+experiment=paper grid=smoke``: the paper's figures, every grid at 32^2)."""
+    name = grid_choice(overrides)
+    if name and cfg["task"] in FIGURE_TASKS and not cfg["experiment"]["grid_override"]:
+        cfg = copy.deepcopy(cfg)
+        cfg["experiment"]["grid_override"] = name
+    return cfg
 
 
 def relevant_grid(grid: dict) -> dict:

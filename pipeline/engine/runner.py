@@ -49,6 +49,7 @@ class Runner:
     def __init__(self, executor):
         self.executor = executor
         self.results: list[Result] = []
+        self.jobs: list[tuple[str, dict]] = []  # (stage, config) of every store ensured, cached ones too
         self._memo: dict[str, Result] = {}
 
     def ensure(self, stage_name: str, cfg: dict) -> Result:
@@ -56,6 +57,7 @@ class Runner:
         st = STAGES[stage_name]
         inputs = {label: self.ensure(name, c).path for label, (name, c) in st.inputs(cfg).items()}
         key = stage_key(stage_name, cfg)
+        self.jobs.append((stage_name, cfg))
         if key in self._memo:
             return self._memo[key]
         path = stage_path(stage_name, cfg, key)

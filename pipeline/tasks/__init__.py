@@ -74,8 +74,44 @@ def check_plan(cfg: dict) -> None:
             raise ConfigError(f"{exc} [in this task's job for {where}]") from None
 
 
-def run_task(cfg: dict, run_dir: str) -> list:
-    """Run ``cfg["task"]`` (a validated plain config); returns the :class:`~pipeline.engine.Result` list."""
+# Keys that steer a run rather than what a store holds: never "unused".
+RUN_KEYS = ("task", "stages", "output", "dask", "figures", "experiment", "hydra")
+
+
+def _value(cfg: dict, dotted: str):
+    for part in dotted.split("."):
+        if not isinstance(cfg, dict) or part not in cfg:
+            return KeyError
+        cfg = cfg[part]
+    return cfg
+
+
+def unused_overrides(cfg: dict, overrides, jobs) -> list[str]:
+    """The command-line ``overrides`` that no store of the run read with the value given: the
+    stores a task makes under configs of its own (the sweep's slopes, a figure's grid preset) do not
+    read the user's ``gamma`` or ``grid``. ``jobs``: the runner's ``(stage, config)`` list."""
+    from ..stages import STAGES
+
+    out = []
+    for o in overrides:
+        key, eq, _ = o.lstrip("+").partition("=")
+        if not eq or o.startswith("~") or key.split(".")[0] in RUN_KEYS:
+            continue
+        mine = _value(cfg, key)
+
+        def reads(stage, key=key):
+            return any(
+                key == r or key.startswith(r + ".") or r.startswith(key + ".") for r in STAGES[stage].reads
+            )
+
+        if not any(reads(stage) and _value(c, key) == mine for stage, c in jobs):
+            out.append(o)
+    return out
+
+
+def run_task(cfg: dict, run_dir: str) -> Runner:
+    """Run ``cfg["task"]`` (a validated plain config); returns the :class:`~pipeline.engine.Runner`
+    (its ``results``: a :class:`~pipeline.engine.Result` per store; ``jobs``: what it ensured)."""
     ex = Executor(cfg["dask"]["address"], cfg["dask"]["num_workers"])
     runner = Runner(ex)
     try:
@@ -90,4 +126,4 @@ def run_task(cfg: dict, run_dir: str) -> list:
             draw_all(runner, cfg, run_dir)
     finally:
         ex.close()
-    return runner.results
+    return runner
