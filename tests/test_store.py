@@ -187,6 +187,9 @@ def test_template_is_what_xarray_writes(tmp_path, name, over):
 
     a, b = meta(ours), _native_bools(meta(ref))
     sums = a[".zattrs"].pop("checksums")
+    seal = {k: a[".zattrs"].pop(k) for k in ("metadata_checksums", "attrs_sha256")}  # pipeline.store.metadata
+    arrays = sorted(n.rsplit("/", 1)[0] for n in a if n.endswith("/.zarray"))
+    assert sorted(seal["metadata_checksums"]) == arrays
     assert a == b
     coords = [n for n in ds.variables if ds[n].chunks is None]
     assert coords and sorted(sums) == sorted(coords)
@@ -194,7 +197,8 @@ def test_template_is_what_xarray_writes(tmp_path, name, over):
         stored = np.dtype(a[f"{n}/.zarray"]["dtype"])
         assert sums[n] == checksums.digest(np.asarray(ds[n].values).astype(stored)).hex()
     x, y = xr.open_zarr(ours), xr.open_zarr(ref)
-    x.attrs.pop("checksums")
+    for k in ("checksums", "metadata_checksums", "attrs_sha256"):
+        x.attrs.pop(k)
     assert x.identical(y)
     assert store.status(ours, "k" * 64) == "partial" and store.damage_outside_tiles(ours, marks=False) is None
 

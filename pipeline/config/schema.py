@@ -35,6 +35,7 @@ __all__ = [
     "PreimageConf",
     "LinearizedConf",
     "ManifoldsConf",
+    "ContactConf",
     "MetricsConf",
     "SweepConf",
     "FiguresConf",
@@ -282,6 +283,21 @@ class ManifoldsConf:
 
 
 @dataclass
+class ContactConf:
+    """The closest approach of the attractor to the complement of B (walker.metrics.closest_approach)."""
+
+    cells: int = field(default=48, metadata=meta("points per side of each local grid", Integer(4, 512)))
+    levels: int = field(default=4, metadata=meta("local grids at most", Integer(1, 20)))
+    rays: int = field(
+        default=16, metadata=meta("segments bisected from the closest samples", Integer(1, 1000))
+    )
+    rel_tol: float = field(
+        default=1e-3,
+        metadata=meta("bisection bracket relative to the distance", Number(1e-9, 0.1)),
+    )
+
+
+@dataclass
 class MetricsConf:
     n_bins: int = field(default=40, metadata=meta("bins along W^cs for the widths", Integer(1, 10**5)))
     n_preimages: int = field(
@@ -356,6 +372,10 @@ class SweepConf:
         default=20,
         metadata=meta("distance to the complement of B at every k-th slope (0 = none)", Integer(0)),
     )
+    distance_gammas: list[float] = field(
+        default_factory=lambda: [0.0185, 0.0187, 0.0189, 0.019, 0.01902, 0.01903],
+        metadata=meta("more slopes of those distances, near the crisis", ListOf(SLOPE)),
+    )
     distance_grid: str = field(
         default="default",
         metadata=meta("grid preset of those distances", Choice(known_grids, prefix="a preset: ")),
@@ -421,6 +441,7 @@ class Config:
     preimage: PreimageConf = field(default_factory=PreimageConf)
     linearized: LinearizedConf = field(default_factory=LinearizedConf)
     manifolds: ManifoldsConf = field(default_factory=ManifoldsConf)
+    contact: ContactConf = field(default_factory=ContactConf)
     metrics: MetricsConf = field(default_factory=MetricsConf)
     sweep: SweepConf = field(default_factory=SweepConf)
     figures: FiguresConf = field(default_factory=FiguresConf)

@@ -1,8 +1,9 @@
 """sweep (task=crisis): attractors over gamma, the period-doubling cascade, the boundary crisis gamma_c,
 transient lifetimes beyond it and their power law, and the attractor's distance to the complement of B.
 
-Wiring over :func:`walker.crisis_sweep` and :func:`walker.metrics.distance_to_complement` (on the
-steps stores of ``sweep.distance_grid`` at every ``sweep.distance_every``-th slope).
+Wiring over :func:`walker.crisis_sweep` and, at every ``sweep.distance_every``-th slope and at
+``sweep.distance_gammas``, the contact stage's measurement of the closest approach (on the steps and
+attractor stores of ``sweep.distance_grid`` there).
 """
 
 from __future__ import annotations
@@ -11,8 +12,9 @@ import numpy as np
 
 from ..config import integrator_settings, with_overrides
 from .base import Stage
+from .contact import CONTACT_RULE, measure
 
-__all__ = ["STAGE", "build", "summary", "sweep_gammas", "distance_indices", "extra_inputs"]
+__all__ = ["STAGE", "build", "summary", "sweep_gammas", "distance_indices", "distance_gammas", "extra_inputs"]
 
 
 def sweep_gammas(s: dict) -> np.ndarray:
@@ -25,21 +27,27 @@ def distance_indices(s: dict) -> list[int]:
     return list(range(0, s["n_gamma"], s["distance_every"])) if s["distance_every"] else []
 
 
-def extra_inputs(cfg: dict) -> dict:
-    """A steps store (grid ``sweep.distance_grid``) at every distance slope of the sweep."""
-    s = cfg["sweep"]
+def distance_gammas(s: dict) -> np.ndarray:
+    """The slopes of the distance measurements: every ``distance_every``-th sweep slope and
+    ``distance_gammas`` (sorted, without repeats)."""
     g = sweep_gammas(s)
-    return {
-        f"steps_{i}": ("steps", with_overrides(cfg, float(g[i]), s["distance_grid"]))
-        for i in distance_indices(s)
-    }
+    return np.unique(np.concatenate([g[distance_indices(s)], np.asarray(s["distance_gammas"], dtype=float)]))
+
+
+def extra_inputs(cfg: dict) -> dict:
+    """A steps store (grid ``sweep.distance_grid``) and an attractor store at every distance slope."""
+    s = cfg["sweep"]
+    out = {}
+    for i, g in enumerate(distance_gammas(s)):
+        c = with_overrides(cfg, float(g), s["distance_grid"])
+        out[f"steps_{i}"], out[f"attractor_{i}"] = ("steps", c), ("attractor", c)
+    return out
 
 
 def build(cfg: dict, inputs: dict):
     import xarray as xr
 
     from walker import crisis_sweep
-    from walker.metrics import distance_to_complement
 
     s = cfg["sweep"]
     gam = sweep_gammas(s)
@@ -47,13 +55,15 @@ def build(cfg: dict, inputs: dict):
     keys += ("crisis_steps", "crisis_seeds", "lifetime_offsets", "n_lifetimes", "lifetime_n_max")
     r = crisis_sweep(gam, **{k: s[k] for k in keys}, settings=integrator_settings(cfg["integrator"]))
     sw, cascade, fit = r.sweep, r.cascade, r.fit
-    dist = np.full(gam.size, np.nan)
-    for i in distance_indices(s):
-        st, pts = inputs[f"steps_{i}"], sw.points[i]
-        good = np.isfinite(pts[:, 0])
-        if good.any():
-            basin, th, dth = (st[v].values for v in ("in_basin", "theta1", "dtheta1"))
-            dist[i] = float(distance_to_complement(pts[good, 0], pts[good, 1], basin, th, dth).distance.min())
+    dg = distance_gammas(s)
+    dist, lower, grid_dist = (np.full(dg.size, np.nan) for _ in range(3))
+    for i, g in enumerate(dg):
+        att = inputs[f"attractor_{i}"]
+        if bool(att.attrs.get("fell", True)):
+            continue
+        pts = np.column_stack([att["theta1"].values, att["dtheta1"].values])
+        _, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"])
+        dist[i], lower[i], grid_dist[i] = c.distance, c.lower, c.grid_distance
 
     def var(dims, values, units, long_name):
         return (dims, values, {"units": units, "long_name": long_name})
@@ -77,6 +87,7 @@ def build(cfg: dict, inputs: dict):
     coords = {
         "gamma": var("gamma", gam, "rad", "slope gamma"),
         "gamma_above": var("gamma_above", r.gamma_above, "rad", "slope beyond the crisis"),
+        "gamma_d": var("gamma_d", dg, "rad", "slopes of the distance measurements"),
     }
     attrs = {
         "period_doublings": [] if cascade is None else [float(g) for g in cascade.gammas],
@@ -89,6 +100,7 @@ def build(cfg: dict, inputs: dict):
         "lifetime_exponent": float(fit.alpha) if fit else nan,
         "lifetime_exponent_err": float(fit.alpha_err) if fit else nan,
         "lifetime_prefactor": float(np.exp(fit.log_prefactor)) if fit else nan,
+        "distance_rule": CONTACT_RULE,
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -112,7 +124,7 @@ def summary(ds) -> dict:
 STAGE = Stage(
     name="sweep",
     module_file=__file__,
-    reads=("sweep", "integrator"),
+    reads=("sweep", "integrator", "contact"),
     per_gamma=False,
     build=build,
     extra_inputs=extra_inputs,

@@ -7,10 +7,10 @@ JSON next to a store.
 When a store's metadata is final (a tiled store's template, a whole store before it is published),
 :func:`seal` records in its root attrs ``metadata_checksums`` (array name -> sha256 of its canonical
 ``.zarray`` and ``.zattrs``), ``summary_sha256`` (of the summary file, where there is one) and
-``attrs_sha256`` (of every root attr but ``checksums``, ``complete`` and itself: those change as tiles
-are completed, and ``checksums`` is verified against the data). :func:`metadata_damage` says why a
-store no longer matches what it recorded; a store whose metadata changed is rebuilt, never written
-into (its arrays would take the new dtype or encoding).
+``attrs_sha256`` (of every root attr but those of :data:`VOLATILE_ATTRS`: ``checksums`` and
+``complete`` change as tiles are completed, and ``checksums`` is verified against the data).
+:func:`metadata_damage` says why a store no longer matches what it recorded; a store whose metadata
+changed is rebuilt, never written into (its arrays would take the new dtype or encoding).
 """
 
 from __future__ import annotations
@@ -23,8 +23,10 @@ from .paths import fs, is_url, summary_path
 
 __all__ = ["VOLATILE_ATTRS", "canonical", "attrs_digest", "seal", "metadata_damage"]
 
-# Root attrs that change after sealing: completion writes ``checksums`` and ``complete``.
-VOLATILE_ATTRS = ("checksums", "complete", "attrs_sha256")
+# Root attrs the digest leaves out: those completion writes after sealing (``checksums``, verified
+# against the data, and ``complete``), and the informational ones that differ between identical runs
+# (when and with which library versions it was made), so that equal stores have equal digests.
+VOLATILE_ATTRS = ("checksums", "complete", "attrs_sha256", "created", "package_versions")
 
 
 def canonical(obj) -> str:

@@ -15,6 +15,7 @@ ln 2.
 
 from ._grid import FRAMES
 from .areas import area, area_with_error
+from .contact import Contact, closest_approach
 from .distance import NearestComplement, distance_to_complement
 from .entropy import BasinEntropy, basin_entropy, step_classes
 from .grid_metrics import GridMetrics, grid_metrics
@@ -34,6 +35,8 @@ __all__ = [
     "UncertaintyFit",
     "BasinEntropy",
     "NearestComplement",
+    "Contact",
+    "closest_approach",
     "GridMetrics",
     "area",
     "area_with_error",
