@@ -89,8 +89,14 @@ def manifolds_dataset(gamma, n=200, n_branch=120):
             dd = np.where(v2 >= 0, sign * np.sqrt(np.abs(v2)), np.nan)
             orbits_th.append(gamma + q)
             orbits_d.append(dd)
+    from walker.separatrix import gait_arc
+
+    z = walker.periodic_orbit(gamma, 1).points[0]
+    gt, gd, pre = gait_arc(z[0], z[1], gamma, 60)
     return xr.Dataset(
         {
+            "gait_theta1": ("gait_p", gt),
+            "gait_dtheta1": ("gait_p", gd),
             "dtheta1": ("s", d),
             "dtheta1_numeric": ("s", d + 1e-9 * np.sin(40 * th)),
             "u": ("s", th + d),
@@ -101,7 +107,13 @@ def manifolds_dataset(gamma, n=200, n_branch=120):
             "orbit_dtheta1": (("orbit", "p"), np.stack(orbits_d)),
         },
         coords={"theta1": ("s", th), "branch": ("branch", ["ws+", "ws-", "wu+", "wu-"])},
-        attrs={"stage": "manifolds", "gamma": float(gamma), "max_abs_deviation": 1e-9},
+        attrs={
+            "stage": "manifolds",
+            "gamma": float(gamma),
+            "max_abs_deviation": 1e-9,
+            "gait_post": [float(z[0]), float(z[1])],
+            "gait_pre": [float(pre[0]), float(pre[1])],
+        },
     )
 
 
@@ -122,12 +134,20 @@ def attractor_dataset(steps, n_transient=200, n_keep=200):
             break
     return xr.Dataset(
         {"theta1": ("sample", pts[:, 0]), "dtheta1": ("sample", pts[:, 1]), "step_time": ("sample", times)},
-        attrs={"stage": "attractor", "gamma": gamma, "period": period, "lyapunov": -0.1 if period else 0.05},
+        attrs={
+            "stage": "attractor",
+            "gamma": gamma,
+            "period": period,
+            "lyapunov": -0.1 if period else 0.05,
+            "multipliers_real": [0.3, 0.3] if period else [],
+            "multipliers_imag": [0.2, -0.2] if period else [],
+        },
     )
 
 
 def contact_dataset(steps, attractor):
-    """Closest approach of the attractor samples to the cells of the steps store outside B."""
+    """Closest approach of the attractor samples to the cells of the steps store outside B (the grid's
+    answer, standing in for the measurement), with a small local grid around it."""
     out = ~np.asarray(steps["in_basin"].values).ravel()
     bt = np.asarray(steps["theta1"].values).ravel()[out]
     bd = np.asarray(steps["dtheta1"].values).ravel()[out]
@@ -135,21 +155,29 @@ def contact_dataset(steps, attractor):
     dist2 = (at[:, None] - bt[None, :]) ** 2 + (ad[:, None] - bd[None, :]) ** 2
     k = np.argmin(dist2.min(axis=1))
     m = np.argmin(dist2[k])
+    d = float(np.sqrt(dist2[k, m]))
+    lx, ly = at[k] + np.linspace(-d, d, 8), ad[k] + np.linspace(-d, d, 8)
+    gx, gy = np.meshgrid(lx, ly)
+    local = np.hypot(gx - bt[m], gy - bd[m]) > 0.5 * d
+
+    def v0(x):
+        return ((), float(x))
+
     return xr.Dataset(
         {
             "theta1": ("sample", at),
             "dtheta1": ("sample", ad),
             "distance": ("sample", np.sqrt(dist2.min(axis=1))),
+            "min_distance": v0(d),
+            "min_distance_lower": v0(0.9 * d),
+            "contact_theta1": v0(at[k]),
+            "contact_dtheta1": v0(ad[k]),
+            "boundary_theta1": v0(bt[m]),
+            "boundary_dtheta1": v0(bd[m]),
+            "local_in_basin": (("local_y", "local_x"), local),
         },
-        attrs={
-            "stage": "contact",
-            "gamma": float(steps.attrs["gamma"]),
-            "contact_theta1": float(at[k]),
-            "contact_dtheta1": float(ad[k]),
-            "boundary_theta1": float(bt[m]),
-            "boundary_dtheta1": float(bd[m]),
-            "min_distance": float(np.sqrt(dist2[k, m])),
-        },
+        coords={"local_x": ("local_x", lx), "local_y": ("local_y", ly)},
+        attrs={"stage": "contact", "gamma": float(steps.attrs["gamma"]), "resolution": 2 * d / 7},
     )
 
 
@@ -196,7 +224,8 @@ def sweep_dataset(n_gamma=80, n_sample=64, seed=0):
             offs = np.linspace(-1, 1, per) * 0.01 * (p - 1)
             th[i] = base + np.resize(offs, n_sample)
             period[i] = per
-    dist = np.where(g <= gamma_c, 0.004 * np.clip(gamma_c - g, 0, None) / (gamma_c - g[0]) + 1e-5, np.nan)
+    gd = np.r_[g[::10], [0.0187, 0.019, 0.01903]]
+    dist = np.where(gd <= gamma_c, 0.004 * np.clip(gamma_c - gd, 0, None) / (gamma_c - g[0]) + 1e-5, np.nan)
     above = gamma_c + np.geomspace(1e-6, 1e-4, 8)
     life = 3.0 * (above - gamma_c) ** -0.5
     return xr.Dataset(
@@ -205,14 +234,18 @@ def sweep_dataset(n_gamma=80, n_sample=64, seed=0):
             "dtheta1": (("gamma", "sample"), -th - 0.01),
             "period": ("gamma", period),
             "lyapunov": ("gamma", np.where(period == 0, 0.1, -0.2)),
-            "boundary_distance": ("gamma", dist),
+            "boundary_distance": ("gamma_d", dist),
+            "boundary_distance_lower": ("gamma_d", 0.95 * dist),
+            "boundary_distance_grid": ("gamma_d", dist + 2e-4),
             "lifetime": ("gamma_above", life),
             "lifetime_err": ("gamma_above", 0.1 * life),
         },
-        coords={"gamma": ("gamma", g), "gamma_above": ("gamma_above", above)},
+        coords={"gamma": ("gamma", g), "gamma_above": ("gamma_above", above), "gamma_d": ("gamma_d", gd)},
         attrs={
             "stage": "sweep",
             "period_doublings": doublings,
+            "feigenbaum_ratios": [4.5],
+            "lifetime_exponent_err": 0.05,
             "gamma_c": gamma_c,
             "gamma_c_lo": 0.01904,
             "gamma_c_hi": 0.01906,
@@ -242,6 +275,8 @@ def metrics_dataset(steps):
             "f_eps": ("eps", 2.0 * eps**alpha),
             "width_D": ("v", in_d.sum(axis=1) * dx),
             "width_B": ("v", in_b.sum(axis=1) * dx),
+            "clipped_D": ("v", np.arange(y.size) > 0.9 * y.size),
+            "clipped_B": ("v", np.zeros(y.size, bool)),
         },
         coords={"eps": ("eps", eps), "v": ("v", y)},
         attrs={"stage": "metrics", "gamma": float(steps.attrs["gamma"]), "grid": "rotated"},

@@ -13,7 +13,7 @@ from figure_data import build_data, steps_dataset
 from matplotlib.image import imread
 
 from pipeline.config.grids import load_grid, window
-from pipeline.figures import FIGURES, FigureSpec, Need, save
+from pipeline.figures import FIGURES, FigureSpec, Need, save, show
 from pipeline.figures.base import grid_extent
 from walker.paper import ROTATED_WINDOW, SECTION_WINDOW
 
@@ -28,6 +28,7 @@ PAPER_NAMES = [
     "fig05b_domain_basin_rotated",
     "fig06_preimages",
     "fig07_preimage7",
+    "fig08_parameters",
     "fig08a_gamma0.016_basin",
     "fig08b_gamma0.016_preimages",
     "fig08c_gamma0.0178_basin",
@@ -91,6 +92,13 @@ def _labels(fig):
     return out
 
 
+def _draw(spec, data):
+    """``spec.draw`` on ``data`` with the numbers it declares, shown from the same data (as the
+    figures task does)."""
+    mine = {n: data[n] for n in spec.needs}
+    return spec.draw(mine, {k: show(num, mine) for k, num in spec.numbers.items()})
+
+
 def test_registry_names_and_types():
     names = [s.name for s in FIGURES]
     assert sorted(names) == sorted(PAPER_NAMES)
@@ -109,7 +117,7 @@ def test_registry_names_and_types():
 
 @pytest.mark.parametrize("spec", FIGURES, ids=lambda s: s.name)
 def test_renders_non_empty_image(spec, data, tmp_path):
-    fig = spec.draw({n: data[n] for n in spec.needs})
+    fig = _draw(spec, data)
     png = tmp_path / f"{spec.name}.png"
     fig.savefig(png, dpi=100)
     assert png.stat().st_size > 10_000
@@ -129,7 +137,7 @@ def test_renders_non_empty_image(spec, data, tmp_path):
 @pytest.mark.parametrize("name", ["fig05a_domain_basin_section", "crisis_lifetime"])
 def test_save_writes_png_and_pdf(name, data, tmp_path):
     spec = next(s for s in FIGURES if s.name == name)
-    png, pdf = save(spec.draw({n: data[n] for n in spec.needs}), tmp_path / "figs", spec.name)
+    png, pdf = save(_draw(spec, data), tmp_path / "figs", spec.name)
     assert (png, pdf) == (tmp_path / "figs" / f"{name}.png", tmp_path / "figs" / f"{name}.pdf")
     assert png.stat().st_size > 20_000 and pdf.stat().st_size > 5_000
     assert pdf.read_bytes()[:5] == b"%PDF-"
@@ -147,7 +155,7 @@ def test_save_writes_png_and_pdf(name, data, tmp_path):
 def test_magnified_panel_is_the_zoom_store(name, zoom, data):
     spec = next(s for s in FIGURES if s.name == name)
     assert zoom in spec.needs
-    fig = spec.draw({n: data[n] for n in spec.needs})
+    fig = _draw(spec, data)
     main, zax = fig.axes[0], fig.axes[1]
     x0, x1, y0, y1 = grid_extent(data[zoom])
     assert zax.get_xlim() == pytest.approx((x0, x1))
@@ -164,7 +172,7 @@ def test_magnified_panel_is_the_zoom_store(name, zoom, data):
 def test_regions_are_drawn_from_steps(data):
     spec = next(s for s in FIGURES if s.name == "fig06_preimages")
     need = Need("steps", 0.011, "rotated")
-    fig = spec.draw({n: data[n] for n in spec.needs})
+    fig = _draw(spec, data)
     img = np.asarray(fig.axes[0].get_images()[0].get_array())
     steps = np.asarray(data[need]["steps"].values)
     assert np.array_equal(img >= 1, steps >= 1)
@@ -177,12 +185,12 @@ def test_preimage_needs_enough_steps():
     spec = next(s for s in FIGURES if s.name == "fig07_preimage7")
     shallow = {n: steps_dataset(0.011, n.grid, (6, 6), n_max=5) for n in spec.needs}
     with pytest.raises(ValueError, match="n_max"):
-        spec.draw(shallow)
+        _draw(spec, shallow)
 
 
 def test_fall_legend_uses_store_meanings(data):
     spec = next(s for s in FIGURES if s.name == "extra_fall_causes")
-    fig = spec.draw({n: data[n] for n in spec.needs})
+    fig = _draw(spec, data)
     labels = _labels(fig)
     assert any(lab.startswith("1: fell backward") for lab in labels)
     assert any(lab.startswith("0: still walking") for lab in labels)
@@ -208,7 +216,7 @@ def test_figures_only_read_and_draw(data, monkeypatch):
     for name in ("count_steps", "count_steps_serial", "stride", "heelstrike", "orbit", "wcs"):
         monkeypatch.setattr(walker, name, refuse)
     for spec in FIGURES:
-        spec.draw({n: data[n] for n in spec.needs})
+        _draw(spec, data)
 
 
 def test_linearized_figures_drop_points_past_the_fold():
@@ -223,6 +231,6 @@ def test_linearized_figures_drop_points_past_the_fold():
     c2_off = np.sort(ds["C2"].values[~on])
     assert np.all(np.isnan(lin["d"][np.isin(lin["C2"], c2_off)]))
     spec = next(s for s in FIGURES if s.name == "fig11_d_vs_C2")
-    fig = spec.draw({LIN: ds})
+    fig = _draw(spec, {LIN: ds})
     drawn = np.concatenate([ln.get_xdata() for ax in fig.axes for ln in ax.get_lines()]).astype(float)
     assert not np.any(np.isin(drawn[np.isfinite(drawn)], c2_off))

@@ -13,7 +13,7 @@ from .integrate import FALL_BACKWARD
 from .model import wcs
 from .stride import stride
 
-__all__ = ["bisect_separatrix", "saddle_branches", "BRANCHES"]
+__all__ = ["bisect_separatrix", "saddle_branches", "stance_orbits", "gait_arc", "BRANCHES", "ORBIT_LEVELS"]
 
 BRANCHES = ("ws+", "ws-", "wu+", "wu-")
 
@@ -56,3 +56,49 @@ def saddle_branches(gamma, n, span):
     sign_w = np.array([-1.0, -1.0, 1.0, 1.0])[:, None]
     x = sign_side * s[None, :]
     return gamma + x, sign_w * 2.0 * np.sin(0.5 * x)
+
+
+# Energy levels E - 1 of the stance orbits drawn around the saddle (Fig. 3): both sides of E = 1.
+ORBIT_LEVELS = (-0.12, -0.06, -0.025, -0.008, 0.008, 0.025, 0.06, 0.12)
+
+
+def stance_orbits(gamma, n, span, levels=ORBIT_LEVELS):
+    """Stance orbits of ``theta1'' = sin(theta1 - gamma)`` at energies ``E = 1 + level``
+    (``E = theta1'^2/2 + cos(theta1 - gamma)``, conserved): for each level its two branches
+    ``theta1' = +-sqrt(2 (E - cos(theta1 - gamma)))`` over ``|theta1 - gamma| <= span``.
+
+    Returns ``(theta1, dtheta1)`` of shape ``(2 len(levels), n)`` (rad, rad per sqrt(l/g)): rows
+    ``2k`` (theta1' > 0) and ``2k + 1`` (theta1' < 0) of level ``k``, NaN where the level does not reach
+    (``E < cos(theta1 - gamma)``: the pendulum turns back before it).
+    """
+    x = np.linspace(-float(span), float(span), int(n))
+    th = np.broadcast_to(gamma + x, (2 * len(levels), x.size)).copy()
+    out = np.empty_like(th)
+    for k, level in enumerate(levels):
+        r = 2.0 * ((1.0 + level) - np.cos(x))
+        root = np.where(r >= 0.0, np.sqrt(np.maximum(r, 0.0)), np.nan)
+        out[2 * k], out[2 * k + 1] = root, -root
+    return th, out
+
+
+def gait_arc(theta1, dtheta1, gamma, n, *, settings=None):
+    """One walking motion from the point ``(theta1, theta1')`` of T(H): the stance arc of U from it to
+    the first admissible heelstrike, along its energy level, and the heelstrike (pre-impact) point.
+
+    Returns ``(arc_theta1, arc_dtheta1, pre)``: ``n`` points of the arc from the start to the
+    pre-impact state (theta1 decreasing, theta1' < 0), and ``pre = (theta1-, theta1'-)`` on H (NaN
+    everywhere if the walker falls instead). The jump T maps ``pre`` back to T(H)
+    (:func:`walker.jump`); for a period-1 gait it lands on the start again.
+    """
+    from .stride import heelstrike
+
+    state, _, fall = heelstrike(np.array([theta1]), np.array([dtheta1]), gamma, settings=settings)
+    if int(fall[0]) != 0:
+        nan = np.full(int(n), np.nan)
+        return nan, nan.copy(), (np.nan, np.nan)
+    pre = (float(state[0, 0]), float(state[0, 1]))
+    energy = 0.5 * dtheta1 * dtheta1 + np.cos(theta1 - gamma)
+    th = np.linspace(float(theta1), pre[0], int(n))
+    dth = -np.sqrt(np.maximum(2.0 * (energy - np.cos(th - gamma)), 0.0))
+    dth[0], dth[-1] = dtheta1, pre[1]  # the ends exactly
+    return th, dth, pre

@@ -78,11 +78,17 @@ def apply_grid_choice(cfg: dict, overrides) -> dict:
     """``cfg`` where a grid preset chosen on the command line reaches every grid: for the tasks that
     draw figures, ``grid=NAME`` with ``experiment.grid_override`` unset gives each preset the task
     computes (sections, zooms, Fig. 7) NAME's shape and chunk, as ``experiment.grid_override=NAME``
-    would (``+experiment=paper grid=smoke``: the paper's figures, every grid at 32^2)."""
+    would (``+experiment=paper grid=smoke``: the paper's figures, every grid at 32^2). With a grid
+    override, the heelstrike grid of ``preimage`` takes its shape and chunk too."""
     name = grid_choice(overrides)
     if name and cfg["task"] in FIGURE_TASKS and not cfg["experiment"]["grid_override"]:
         cfg = copy.deepcopy(cfg)
         cfg["experiment"]["grid_override"] = name
+    override = cfg["experiment"]["grid_override"]
+    if override:  # the heelstrike grid of T^-1(D) is a grid the task computes too
+        small = load_grid(override)
+        cfg = copy.deepcopy(cfg)
+        cfg["preimage"].update(shape=small["shape"], chunk=small["chunk"])
     return cfg
 
 

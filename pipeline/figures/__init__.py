@@ -28,7 +28,7 @@ Variables read, per store (beyond docs/data.md where it is silent):
   :mod:`pipeline.figures.metrics`.
 """
 
-from .base import FigureSpec, Need, save
+from .base import FigureSpec, Need, Number, Shown, read, save, show
 from .registry import FIGURES
 
-__all__ = ["FIGURES", "FigureSpec", "Need", "save"]
+__all__ = ["FIGURES", "FigureSpec", "Need", "Number", "Shown", "read", "save", "show"]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -34,27 +34,113 @@ class Need:
 
 
 @dataclass(frozen=True)
-class FigureSpec:
-    """A figure: file stem ``name``, ``caption``, the stores it reads (``needs``) and ``draw(data)``.
+class Number:
+    """A number a figure or the report shows, declared by how it is read from the store it comes
+    from: ``how`` is ``"attr:NAME"`` (a root attr), ``"var:NAME"`` (a 0-d variable), ``"mean:NAME"``
+    (the fraction of True of a bool variable) or ``"len:NAME"`` (the length of an attr list);
+    ``"complex:NAME"`` (a complex list kept as ``NAME_real``, ``NAME_imag`` attrs) or ``"shape:NAME"``
+    (a variable's shape); ``lower``/``upper`` read the ends of its error bar the same way (or None),
+    ``error`` its symmetric error. ``note`` says what it
+    is good to (its resolution), ``fmt`` how it is printed. :func:`read` evaluates one on a dataset;
+    ``report.json`` records each with its store, so that a test can read it again."""
 
-    ``draw`` takes a mapping from each :class:`Need` of ``needs`` to an opened ``xarray.Dataset``
-    and returns a :class:`matplotlib.figure.Figure`.
+    label: str
+    need: Need
+    how: str
+    units: str = ""
+    lower: str | None = None
+    upper: str | None = None
+    note: str = ""
+    fmt: str = ".4g"
+    error: str | None = None  # how its symmetric error (value +- error) is read
+
+
+def read(ds, how: str):
+    """The value that ``how`` (see :class:`Number`) names in the dataset ``ds``: a float, int, str or
+    list (NaN where it is missing)."""
+    kind, _, name = how.partition(":")
+    if kind == "complex":  # a complex list stored as NAME_real, NAME_imag attrs
+        re_, im = ds.attrs.get(f"{name}_real", []), ds.attrs.get(f"{name}_imag", [])
+        return [complex(a, b) for a, b in zip(re_, im, strict=True)]
+    if kind == "shape":
+        return [int(n) for n in ds[name].shape] if name in ds.variables else []
+    if kind == "attr":
+        v = ds.attrs.get(name, np.nan)
+        return [float(x) for x in v] if isinstance(v, (list, tuple)) else v
+    if kind == "var":
+        return float(ds[name].values) if name in ds.variables else np.nan
+    if kind == "mean":
+        return float(np.asarray(ds[name].values, dtype=bool).mean()) if name in ds.variables else np.nan
+    if kind == "len":
+        return len(ds.attrs.get(name, []))
+    raise ValueError(f"unknown number reading {how!r}")
+
+
+@dataclass(frozen=True)
+class Shown:
+    """A :class:`Number` as read for one figure: ``value``, error-bar ends ``lower``/``upper`` and
+    symmetric ``error`` (or None), and ``text``, what the figure prints (value, error, units)."""
+
+    value: object
+    lower: object
+    upper: object
+    error: object
+    text: str
+
+
+def show(number: Number, data: dict) -> Shown:
+    """:class:`Shown` of ``number`` from the opened stores ``data`` (Need -> dataset)."""
+    ds = data[number.need]
+    v = read(ds, number.how)
+    lo = read(ds, number.lower) if number.lower else None
+    hi = read(ds, number.upper) if number.upper else None
+    err = read(ds, number.error) if number.error else None
+
+    def f(x):
+        if isinstance(x, complex):
+            return format(x, number.fmt)
+        return format(x, number.fmt) if isinstance(x, (int, float, np.floating, np.integer)) else str(x)
+
+    if isinstance(v, list):
+        text = ", ".join(f(x) for x in v) if v else "none"
+    else:
+        text = f(v)
+    if err is not None:
+        text += f" +- {f(err)}"
+    if lo is not None or hi is not None:
+        text += f" [{f(lo) if lo is not None else f(v)}, {f(hi) if hi is not None else f(v)}]"
+    if number.units and number.units != "1":
+        text += f" {number.units}"
+    return Shown(v, lo, hi, err, text)
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """A figure: file stem ``name``, ``caption``, the stores it reads (``needs``), the numbers it
+    shows (``numbers``: key -> :class:`Number`) and ``draw(data, shown)``.
+
+    ``draw`` takes a mapping from each :class:`Need` of ``needs`` to an opened ``xarray.Dataset`` and
+    the mapping from each key of ``numbers`` to its :class:`Shown` (computed from those datasets, the
+    same values ``report.json`` lists), and returns a :class:`matplotlib.figure.Figure`: every
+    number it prints comes from ``shown``.
     """
 
     name: str
     caption: str
     needs: tuple[Need, ...]
-    draw: Callable[[dict], Figure]
+    draw: Callable[[dict, dict], Figure]
+    numbers: dict = field(default_factory=dict)
 
 
-def save(fig: Figure, outdir, name: str, dpi: int = 170) -> tuple[Path, Path]:
-    """Write ``fig`` as ``<outdir>/<name>.png`` (``dpi``) and ``<outdir>/<name>.pdf``; returns both paths."""
+def save(fig: Figure, outdir, name: str, dpi: int = 170, formats=("png", "pdf")) -> list[Path]:
+    """Write ``fig`` as ``<outdir>/<name>.<format>`` for each of ``formats`` (PNG at ``dpi``);
+    returns the paths, in that order."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    png, pdf = outdir / f"{name}.png", outdir / f"{name}.pdf"
-    fig.savefig(png, dpi=dpi)
-    fig.savefig(pdf)
-    return png, pdf
+    paths = [outdir / f"{name}.{fmt}" for fmt in formats]
+    for p in paths:
+        fig.savefig(p, dpi=dpi)
+    return paths
 
 
 def new_figure(width: float = 6.4, height: float = 5.0) -> Figure:
@@ -224,13 +310,32 @@ def draw_wcs(ax, manifolds, frame: str):
 
 
 def draw_attractor(ax, attractor, frame: str):
-    """The attractor samples as black dots (larger when they are few points); returns the legend handle."""
+    """The attractor samples as black dots: large for the few points of a periodic orbit, fine and
+    translucent for a chaotic one (so that B stays visible under them); returns the legend handle."""
     x, y = to_frame(attractor["theta1"].values, attractor["dtheta1"].values, frame)
     ok = np.isfinite(x) & np.isfinite(y)
     distinct = np.unique(np.round(np.c_[x[ok], y[ok]], 9), axis=0).shape[0]
-    size = 28.0 if distinct <= 32 else 4.0
-    ax.scatter(x[ok], y[ok], s=size, c=COLOR_ATTRACTOR, marker="o", linewidths=0, zorder=5)
+    periodic = distinct <= 32
+    size, alpha = (28.0, 1.0) if periodic else (0.6, 0.35)
+    ax.scatter(
+        x[ok],
+        y[ok],
+        s=size,
+        c=COLOR_ATTRACTOR,
+        marker="o",
+        linewidths=0,
+        alpha=alpha,
+        zorder=5,
+        rasterized=True,
+    )
     return Line2D([], [], ls="none", marker="o", ms=4, color=COLOR_ATTRACTOR, label=LABEL_ATTRACTOR)
+
+
+def letter(ax, text: str) -> None:
+    """The panel letter (bold, upper left, outside the axes) of a multi-panel figure."""
+    ax.text(
+        -0.02, 1.02, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=12, fontweight="bold"
+    )
 
 
 def zoom_box(main_ax, zoom_ds, main_frame: str, color: str = COLOR_BOX):

@@ -12,10 +12,22 @@ import numpy as np
 
 from walker.paper import GAMMA_MAIN
 
-from .base import AXIS_LABELS, FigureSpec, Need, draw_regions, grid_array, grid_extent, new_figure
+from .base import (
+    AXIS_LABELS,
+    FigureSpec,
+    Need,
+    Number,
+    draw_regions,
+    grid_array,
+    grid_extent,
+    letter,
+    new_figure,
+)
 
 LIN = Need("linearized", GAMMA_MAIN, None)
 PRE = Need("preimage", GAMMA_MAIN, "preimage")
+GAMMA_LIN = Number("slope gamma", LIN, "attr:gamma", "rad", fmt="g")
+GAMMA_PRE = Number("slope gamma", PRE, "attr:gamma", "rad", fmt="g")
 COLOR_PRE = "#f6b3b3"
 COLOR_PQ = "#1f3fbf"
 COLOR_IMG = "#9b0d0d"
@@ -59,7 +71,7 @@ def _label_ends(ax, x, y, tags, color):
         ax.annotate(tag, (px, py), textcoords="offset points", xytext=(6, 4), fontsize=10, color=color)
 
 
-def t_inverse_d(data):
+def t_inverse_d(data, shown):
     """T^-1(D) (filled) in (theta1-, theta1'-) with the segment PQ."""
     pre, lin = data[PRE], _along_pq(data[LIN])
     fig = new_figure(6.0, 5.0)
@@ -75,18 +87,20 @@ def t_inverse_d(data):
     ax.set_xlabel(AXIS_LABELS["heelstrike"][0])
     ax.set_ylabel(AXIS_LABELS["heelstrike"][1])
     ax.legend(handles=handles + [line], loc="upper left", fontsize=9)
+    ny, nx = pre["in_preimage"].shape
     ax.set_title(
-        r"$T^{-1}(D)$ in heelstrike coordinates, $\gamma = $"
-        + f"{float(pre.attrs.get('gamma', GAMMA_MAIN)):g}"
+        rf"$T^{{-1}}(D)$ in heelstrike coordinates, $\gamma = {shown['gamma'].text.replace(' rad', '')}$ "
+        f"({nx} x {ny} grid)",
+        fontsize=10,
     )
     return fig
 
 
-def pq_and_image(data):
+def pq_and_image(data, shown):
     """PQ in H and P'Q' = U^-1(PQ) on T(H), with E^cs and E^cu of the saddle (gamma, 0)."""
     ds = data[LIN]
     lin = _along_pq(ds)
-    gamma = float(ds.attrs.get("gamma", GAMMA_MAIN))
+    gamma = float(shown["gamma"].value)
     fig = new_figure(6.2, 5.2)
     ax = fig.subplots()
     # limits: PQ, the saddle and the part of P'Q' inside the section window (theta1 in [0, 1],
@@ -115,11 +129,14 @@ def pq_and_image(data):
     ax.set_xlabel(AXIS_LABELS["section"][0])
     ax.set_ylabel(AXIS_LABELS["section"][1])
     ax.legend(loc="best", fontsize=8)
-    ax.set_title(r"$U^{-1}$ of the segment PQ (linearized flow), $\gamma = $" + f"{gamma:g}", fontsize=10)
+    ax.set_title(
+        rf"$U^{{-1}}$ of the segment PQ (linearized flow), $\gamma = {shown['gamma'].text.replace(' rad', '')}$",
+        fontsize=10,
+    )
     return fig
 
 
-def d_vs_c2(data):
+def d_vs_c2(data, shown):
     """d, the distance of Theta(-Delta) from E^cu, versus C2."""
     lin = _along_pq(data[LIN])
     fig = new_figure(6.0, 4.4)
@@ -133,7 +150,7 @@ def d_vs_c2(data):
     return fig
 
 
-def vs_c2(data):
+def vs_c2(data, shown):
     """Four panels versus C2: the ratio -theta1'(-Delta)/(theta1(-Delta)+gamma/3), Delta, phi, K."""
     lin = _along_pq(data[LIN])
     fig = new_figure(9.0, 6.6)
@@ -149,7 +166,7 @@ def vs_c2(data):
         ax.set_ylabel(ylabel)
         ax.set_xlabel(r"$C_2$")
         ax.set_xlim(float(np.nanmin(lin["C2"])), float(np.nanmax(lin["C2"])))
-        ax.set_title(tag, loc="left", fontsize=10, fontweight="bold")
+        letter(ax, tag)
         ax.grid(alpha=0.3)
     axes[2].axhline(np.pi, color="0.4", lw=0.8, ls=":")
     axes[2].annotate(r"$\pi$", (axes[2].get_xlim()[1], np.pi), ha="right", va="bottom", fontsize=9)
@@ -160,9 +177,13 @@ SPECS = [
     FigureSpec(
         name="fig09_T_inverse_D",
         caption="Fig. 9. T^-1(D) in heelstrike coordinates (theta1-, theta1'-) for gamma = 0.011: thin and "
-        "curved; the segment PQ inside it is the one used for the linearized analysis.",
+        "curved; the segment PQ inside it is the one used for the linearized analysis. PQ is the paper's line "
+        "y = 0.86 x - 0.037, -0.364 < x < -0.199, read with its symbols swapped (x = theta1'+, y = theta1-: "
+        "walker.linearized.segment_pq's reading 'swapped'; the literal reading contradicts the paper's own "
+        "C1, C2 ranges, see docs/numerics.md).",
         needs=(PRE, LIN),
         draw=t_inverse_d,
+        numbers={"gamma": GAMMA_PRE},
     ),
     FigureSpec(
         name="fig10_PQ_and_image",
@@ -171,6 +192,7 @@ SPECS = [
         "section window, so image points beyond it (near the singularity at small C2) run off the panel.",
         needs=(LIN,),
         draw=pq_and_image,
+        numbers={"gamma": GAMMA_LIN},
     ),
     FigureSpec(
         name="fig11_d_vs_C2",
@@ -178,6 +200,7 @@ SPECS = [
         "T^-1(D) is deformed non-uniformly by U^-1 and S^-1(D) is V-shaped.",
         needs=(LIN,),
         draw=d_vs_c2,
+        numbers={"gamma": GAMMA_LIN},
     ),
     FigureSpec(
         name="fig12_linearized_vs_C2",
@@ -185,5 +208,6 @@ SPECS = [
         "(C) phi, (D) K; K is convex with its minimum where phi is about pi.",
         needs=(LIN,),
         draw=vs_c2,
+        numbers={"gamma": GAMMA_LIN},
     ),
 ]

@@ -7,15 +7,17 @@ from matplotlib import colormaps
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
-from walker.paper import GAMMA_MAIN, ROTATED_WINDOW
+from walker.paper import GAMMA_MAIN
 
 from .base import (
     FigureSpec,
     Need,
+    Number,
     draw_wcs,
     fall_codes,
     grid_array,
     grid_extent,
+    grid_window,
     n_max_of,
     new_figure,
     set_window,
@@ -31,19 +33,32 @@ FALL_COLORS = {
 }
 
 
-def steps_map(data):
-    """Steps taken before falling (0..n_max) in a discrete colormap; 0 steps (outside D) is white."""
+# Classes of the steps map: every count up to 3, then widening ranges, then n_max (walked them all).
+STEP_EDGES = (0, 1, 2, 3, 4, 6, 11, 21, 51, 101)
+
+
+def step_classes(n_max: int) -> list[tuple[int, int]]:
+    """``(first, last)`` steps of each colour of the steps map: 0, 1, 2, 3, 4-5, 6-10, 11-20, 21-50,
+    51-100, 101..n_max-1 (those below n_max) and n_max."""
+    lows = [e for e in STEP_EDGES if e < n_max] + [n_max]
+    return [(a, b - 1) for a, b in zip(lows[:-1], lows[1:], strict=True)] + [(n_max, n_max)]
+
+
+def steps_map(data, shown):
+    """Steps taken before falling in discrete classes (every count to 3, then widening ranges, and
+    n_max) so that the small counts -- the outer inverse images S^-n(D) -- are readable; 0 steps
+    (outside D) is white."""
     main, man = Need("steps", GAMMA_MAIN, "rotated"), Need("manifolds", GAMMA_MAIN, None)
     ds = data[main]
     steps = grid_array(ds, "steps")
     n_max = n_max_of(ds)
-    # one colour per count; colour positions spaced like log(n) so that 1, 2, 3, ... stay distinct
+    classes = step_classes(n_max)
+    edges = np.array([a for a, _ in classes] + [n_max + 1], dtype=float) - 0.5
     base = colormaps["turbo"]
-    pos = np.log(np.arange(1, n_max + 1)) / np.log(max(n_max, 2))
-    colors = ["white"] + [base(0.05 + 0.9 * p) for p in pos]
-    cmap = ListedColormap(colors)
-    norm = BoundaryNorm(np.arange(-0.5, n_max + 1.0), cmap.N)
-    fig = new_figure(7.0, 5.0)
+    middle = [base(0.08 + 0.84 * k / max(len(classes) - 3, 1)) for k in range(len(classes) - 2)]
+    cmap = ListedColormap(["white", *middle, "#3b0000"])
+    norm = BoundaryNorm(edges, cmap.N)
+    fig = new_figure(7.2, 5.0)
     ax = fig.subplots()
     im = ax.imshow(
         steps,
@@ -55,16 +70,17 @@ def steps_map(data):
         aspect="auto",
     )
     line = draw_wcs(ax, data[man], "rotated")
-    set_window(ax, ROTATED_WINDOW, "rotated")
-    ticks = np.unique(np.linspace(0, n_max, min(n_max + 1, 11)).round().astype(int))
-    cb = fig.colorbar(im, ax=ax, ticks=ticks)
-    cb.set_label(rf"steps before falling (capped at $n_{{max}}={n_max}$): $S^{{-n}}(D)$ = steps $\geq n+1$")
+    set_window(ax, grid_window(ds), "rotated")
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    cb = fig.colorbar(im, ax=ax, ticks=centres, spacing="uniform")
+    cb.ax.set_yticklabels([str(a) if a == b else f"{a}-{b}" for a, b in classes], fontsize=8)
+    cb.set_label(rf"steps before falling (capped at $n_{{max}}={n_max}$); $S^{{-n}}(D)$ = steps $\geq n+1$")
     ax.legend(handles=[line], loc="lower left", fontsize=9)
-    ax.set_title(rf"$\gamma = {float(ds.attrs.get('gamma', GAMMA_MAIN)):g}$", fontsize=10)
+    ax.set_title(rf"$\gamma = {shown['gamma'].text.replace(' rad', '')}$", fontsize=10)
     return fig
 
 
-def fall_map(data):
+def fall_map(data, shown):
     """Categorical map of the fall cause codes, legend from the store's ``fall_codes`` attrs."""
     main = Need("steps", GAMMA_MAIN, "rotated")
     ds = data[main]
@@ -87,7 +103,7 @@ def fall_map(data):
         interpolation="nearest",
         aspect="auto",
     )
-    set_window(ax, ROTATED_WINDOW, "rotated")
+    set_window(ax, grid_window(ds), "rotated")
     n_max = n_max_of(ds)
     handles = []
     present = set(np.unique(fall).tolist())
@@ -99,17 +115,22 @@ def fall_map(data):
             text += " (none here)"
         handles.append(Patch(facecolor=FALL_COLORS.get(c, "#444444"), label=f"{c}: {text}"))
     fig.legend(handles=handles, loc="outside lower center", fontsize=7.5, ncols=1, frameon=False)
-    ax.set_title(rf"cause of the fall, $\gamma = {float(ds.attrs.get('gamma', GAMMA_MAIN)):g}$", fontsize=10)
+    ax.set_title(rf"cause of the fall, $\gamma = {shown['gamma'].text.replace(' rad', '')}$", fontsize=10)
     return fig
 
 
 SPECS = [
     FigureSpec(
         name="extra_steps_map",
-        caption="Beyond the paper: steps taken before falling at gamma = 0.011 (colour, capped at n_max) in "
-        "the rotated frame; every nested S^-n(D) is the set coloured n + 1 or more, W^cs cap T(H) in green.",
+        caption="Beyond the paper: steps taken before falling at gamma = 0.011 in the rotated frame, in "
+        "discrete classes (each count from 1 to 3, then 4-5, 6-10, 11-20, 21-50, 51-100, up to n_max - 1, and "
+        "n_max: walked them all) so that the thin outer bands S^-n(D) of small n are readable; every nested "
+        "S^-n(D) is the set of classes from n + 1 on; W^cs cap T(H) in green.",
         needs=(Need("steps", GAMMA_MAIN, "rotated"), Need("manifolds", GAMMA_MAIN, None)),
         draw=steps_map,
+        numbers={
+            "gamma": Number("slope gamma", Need("steps", GAMMA_MAIN, "rotated"), "attr:gamma", "rad", fmt="g")
+        },
     ),
     FigureSpec(
         name="extra_fall_causes",
@@ -117,5 +138,8 @@ SPECS = [
         "store, meanings from its fall_codes attribute); code 0 is still walking after n_max steps.",
         needs=(Need("steps", GAMMA_MAIN, "rotated"),),
         draw=fall_map,
+        numbers={
+            "gamma": Number("slope gamma", Need("steps", GAMMA_MAIN, "rotated"), "attr:gamma", "rad", fmt="g")
+        },
     ),
 ]

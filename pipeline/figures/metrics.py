@@ -15,10 +15,21 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 
-from .base import COLOR_S, FigureSpec, Need, new_figure, scalar
+from .base import COLOR_S, FigureSpec, Need, Number, letter, new_figure, scalar
 
 METRICS_GAMMAS = (0.011, 0.016, 0.0178, 0.0187, 0.019, 0.01903)
 NEEDS = tuple(Need("metrics", g, "rotated") for g in METRICS_GAMMAS)
+ALPHAS = {
+    f"alpha_{g:g}": Number(
+        f"uncertainty exponent of B's boundary at gamma = {g:g}",
+        n,
+        "var:alpha",
+        "1",
+        note="least squares on the largest linear region of log f (metrics.alpha_fit); +- alpha_stderr",
+        fmt=".3f",
+    )
+    for g, n in zip(METRICS_GAMMAS, NEEDS, strict=True)
+}
 
 
 def _stores(data):
@@ -35,7 +46,7 @@ def _err(d, name):
     return scalar(d, name + "_err", 0.0) if (name + "_err") in d.variables else 0.0
 
 
-def areas_alpha(data):
+def areas_alpha(data, shown):
     """Areas of D, B, S^-n(D) (section coordinates, with their grid-convergence errors), the
     uncertainty exponent alpha and the boundary basin entropy S_bb versus gamma."""
     st = _stores(data)
@@ -108,10 +119,12 @@ def areas_alpha(data):
         ax3.set_ylabel("basin entropy (nat)")
         ax3.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel(r"$\gamma$")
+    for ax, tag in zip(axes, "ABC", strict=False):
+        letter(ax, tag)
     return fig
 
 
-def uncertainty(data):
+def uncertainty(data, shown):
     """f(eps), the fraction of eps-uncertain points of B, log-log per gamma with the fitted power law."""
     st = _stores(data)
     fig = new_figure(6.4, 4.8)
@@ -120,7 +133,7 @@ def uncertainty(data):
         eps = np.asarray(d["eps"].values, dtype=float)
         f = np.asarray(d["f_eps"].values, dtype=float)
         alpha, pref = scalar(d, "alpha"), scalar(d, "f_prefactor")
-        ax.plot(eps, f, "o", color=c, ms=4, label=rf"$\gamma={g:g}$, $\alpha={alpha:.3f}$")
+        ax.plot(eps, f, "o", color=c, ms=4, label=rf"$\gamma={g:g}$, $\alpha$ = {shown[f'alpha_{g:g}'].text}")
         if np.isfinite(alpha) and np.isfinite(pref):
             # solid over the shifts alpha was fitted on (attr fit_range), dotted beyond them
             lo, hi = d.attrs.get("fit_range", (eps.min(), eps.max()))
@@ -135,18 +148,28 @@ def uncertainty(data):
     return fig
 
 
-def widths(data):
-    """Widths of D (solid) and B (dashed) along theta1 + theta1' versus theta1 - theta1', per gamma."""
+def widths(data, shown):
+    """Widths of D (solid) and B (dashed) normal to W^cs versus v = theta1 - theta1' along it, per
+    gamma; bins where the set leaves the grid's window are left out (marked below the curves)."""
     st = _stores(data)
     fig = new_figure(6.8, 4.8)
     ax = fig.subplots()
     for (g, d), c in zip(st, _colors(len(st)), strict=True):
         v = np.asarray(d["v"].values, dtype=float)
-        ax.plot(v, d["width_D"].values, "-", color=c, lw=1.3, label=rf"$D$, $\gamma={g:g}$")
-        ax.plot(v, d["width_B"].values, "--", color=c, lw=1.0, label=rf"$B$, $\gamma={g:g}$")
+        for name, ls, lw in (("D", "-", 1.3), ("B", "--", 1.0)):
+            w = np.asarray(d[f"width_{name}"].values, dtype=float)
+            clipped = (
+                np.asarray(d[f"clipped_{name}"].values, dtype=bool)
+                if f"clipped_{name}" in d
+                else np.zeros(v.size, bool)
+            )
+            ax.plot(v, np.where(clipped, np.nan, w), ls, color=c, lw=lw, label=rf"${name}$, $\gamma={g:g}$")
+            if name == "D" and clipped.any():
+                ax.plot(v[clipped], np.full(clipped.sum(), 0.0), "|", color=c, ms=8, mew=1.2)
     ax.set_xlim(0.2, 1.0)
-    ax.set_xlabel(r"$\theta_1-\dot\theta_1$")
-    ax.set_ylabel(r"width along $\theta_1+\dot\theta_1$")
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel(r"$v = \theta_1-\dot\theta_1$ along $W^{cs}\cap T(H)$")
+    ax.set_ylabel(r"mean width normal to $W^{cs}$ (rad, section units)")
     ax.legend(loc="upper left", fontsize=7, ncols=2)
     return fig
 
@@ -170,11 +193,15 @@ SPECS = [
         "on (the largest linear region of the curve, unless metrics.alpha_fit=all), dotted beyond.",
         needs=NEEDS,
         draw=uncertainty,
+        numbers=ALPHAS,
     ),
     FigureSpec(
         name="metrics_widths",
-        caption="Widths of D (solid) and B (dashed) across the strip (along theta1 + theta1') versus "
-        "theta1 - theta1', per gamma.",
+        caption="Widths of D (solid) and B (dashed) versus v = theta1 - theta1' along W^cs cap T(H), per gamma: "
+        "in each bin of theta1 the set's area (section units) over the arc length of W^cs across the bin, i.e. "
+        "its mean thickness normal to W^cs. Bins where the set reaches the edge of the rotated window (it "
+        "leaves the window there, so the width inside is only a lower bound) are left out and marked by ticks "
+        "on the axis: at large v the strip D runs out of the paper's window.",
         needs=NEEDS,
         draw=widths,
     ),

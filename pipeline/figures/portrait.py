@@ -13,10 +13,11 @@ from matplotlib.lines import Line2D
 
 from walker.paper import GAMMA_MAIN
 
-from .base import AXIS_LABELS, FigureSpec, Need, new_figure
+from .base import AXIS_LABELS, FigureSpec, Need, Number, new_figure
 
 COLOR_WS = "#1a9b3a"
 COLOR_WU = "#c0392b"
+COLOR_GAIT = "#d4145a"
 
 
 def _arrow_along(ax, x, y, color):
@@ -45,27 +46,95 @@ def _arrow_along(ax, x, y, color):
     )
 
 
-def phase_portrait(data):
-    """W^s (green) and W^u (red) bold, other stance orbits thin grey, the saddle marked."""
+def _walking_motion(ax, ds):
+    """The period-1 gait: its stance arc U from T(H) to H (red, with an arrow) and the jump T from H
+    back to T(H) (red, dashed arrow), the two points labelled; returns the legend handle (or None)."""
+    th, dth = np.asarray(ds["gait_theta1"].values), np.asarray(ds["gait_dtheta1"].values)
+    post, pre = ds.attrs.get("gait_post", [np.nan] * 2), ds.attrs.get("gait_pre", [np.nan] * 2)
+    if not (np.all(np.isfinite(th)) and np.all(np.isfinite(pre))):
+        return None
+    ax.plot(th, dth, color=COLOR_GAIT, lw=2.4, zorder=6)
+    i = th.size // 2
+    ax.annotate(
+        "",
+        xy=(th[i + 1], dth[i + 1]),
+        xytext=(th[i - 1], dth[i - 1]),
+        arrowprops={"arrowstyle": "-|>", "color": COLOR_GAIT, "lw": 2},
+    )
+    ax.annotate(
+        r"$U$",
+        (th[i], dth[i]),
+        textcoords="offset points",
+        xytext=(0, -16),
+        color=COLOR_GAIT,
+        fontsize=12,
+        ha="center",
+    )
+    ax.annotate(
+        "",
+        xy=tuple(post),
+        xytext=tuple(pre),
+        arrowprops={
+            "arrowstyle": "-|>",
+            "color": COLOR_GAIT,
+            "lw": 1.6,
+            "ls": "--",
+            "connectionstyle": "arc3,rad=-0.25",
+        },
+        zorder=6,
+    )
+    mid = (0.5 * (post[0] + pre[0]), 0.5 * (post[1] + pre[1]))
+    ax.annotate(
+        r"$T$", mid, textcoords="offset points", xytext=(0, 14), color=COLOR_GAIT, fontsize=12, ha="center"
+    )
+    ax.plot(*pre, "o", color=COLOR_GAIT, ms=6, zorder=7)
+    ax.plot(*post, "o", color=COLOR_GAIT, ms=6, zorder=7)
+    ax.annotate(
+        r"on $H$ (heelstrike)",
+        tuple(pre),
+        textcoords="offset points",
+        xytext=(-8, 8),
+        ha="right",
+        fontsize=9,
+        color=COLOR_GAIT,
+    )
+    ax.annotate(
+        r"on $T(H)$", tuple(post), textcoords="offset points", xytext=(8, 8), fontsize=9, color=COLOR_GAIT
+    )
+    return Line2D([], [], color=COLOR_GAIT, lw=2.4, label=r"walking: $U$ then $T$ (period-1 gait)")
+
+
+def phase_portrait(data, shown):
+    """W^s (green) and W^u (red) bold, other stance orbits thin grey, the saddle marked, and one
+    walking motion: U along the gait's stance orbit from T(H) to H, T back (red arrows)."""
     need = Need("manifolds", GAMMA_MAIN, None)
     ds = data[need]
-    gamma = float(ds.attrs.get("gamma", GAMMA_MAIN))
-    fig = new_figure(7.2, 5.2)
+    gamma = float(shown["gamma"].value)
+    fig = new_figure(7.6, 5.6)
     ax = fig.subplots()
-    if "orbit_theta1" in ds:
-        ot, od = (
-            ds["orbit_theta1"].transpose("orbit", "p").values,
-            ds["orbit_dtheta1"].transpose("orbit", "p").values,
-        )
-        for a, b in zip(ot, od, strict=True):
-            ax.plot(a, b, color="0.6", lw=0.7)
-            _arrow_along(ax, a, b, "0.5")
+    ax.axvspan(-2.0, 0.0, color="#eef2fa", lw=0, zorder=0)
+    ax.text(
+        0.01, 0.02, r"$\theta_1 < 0$: heelstrikes ($H$)", transform=ax.transAxes, fontsize=8, color="0.35"
+    )
+    ax.text(
+        0.99,
+        0.02,
+        r"$\theta_1 > 0$: just after them ($T(H)$)",
+        transform=ax.transAxes,
+        fontsize=8,
+        color="0.35",
+        ha="right",
+    )
+    ot = ds["orbit_theta1"].transpose("orbit", "p").values
+    od = ds["orbit_dtheta1"].transpose("orbit", "p").values
+    for a, b in zip(ot, od, strict=True):
+        ax.plot(a, b, color="0.6", lw=0.7)
+        _arrow_along(ax, a, b, "0.5")
     bt = ds["branch_theta1"].transpose("branch", "p").values
     bd = ds["branch_dtheta1"].transpose("branch", "p").values
     names = [str(b) for b in ds["branch"].values]
     for name, a, b in zip(names, bt, bd, strict=True):
-        stable = name.startswith("ws")
-        color = COLOR_WS if stable else COLOR_WU
+        color = COLOR_WS if name.startswith("ws") else COLOR_WU
         ax.plot(a, b, color=color, lw=2.2)
         _arrow_along(ax, a, b, color)
     ax.plot([gamma], [0.0], "ko", ms=5, zorder=5)
@@ -73,29 +142,35 @@ def phase_portrait(data):
     handles = [
         Line2D([], [], color=COLOR_WS, lw=2.2, label=r"$W^s$"),
         Line2D([], [], color=COLOR_WU, lw=2.2, label=r"$W^u$"),
+        Line2D([], [], color="0.6", lw=0.7, label="other stance orbits"),
         Line2D([], [], color="k", marker="o", ls="none", label="saddle"),
     ]
-    if "orbit_theta1" in ds:
-        handles.append(Line2D([], [], color="0.6", lw=0.7, label="stance orbits"))
+    gait = _walking_motion(ax, ds)
+    if gait is not None:
+        handles.append(gait)
     allx = np.concatenate([bt.ravel(), [gamma]])
     ally = np.concatenate([bd.ravel(), [0.0]])
     ax.set_xlim(float(np.nanmin(allx)), float(np.nanmax(allx)))
     ax.set_ylim(float(np.nanmin(ally)), float(np.nanmax(ally)))
     ax.set_xlabel(AXIS_LABELS["section"][0])
     ax.set_ylabel(AXIS_LABELS["section"][1])
-    ax.set_title(rf"stance phase portrait, $\gamma = {gamma:g}$", fontsize=10)
+    ax.set_title(rf"stance phase portrait, $\gamma = {shown['gamma'].text.replace(' rad', '')}$", fontsize=10)
     fig.legend(handles=handles, loc="outside right upper", fontsize=9)
     return fig
 
 
+MANIFOLDS = Need("manifolds", GAMMA_MAIN, None)
 SPECS = [
     FigureSpec(
         name="fig03_phase_portrait",
-        caption="Fig. 3. Phase diagram (theta1, theta1') of the stance equation "
-        "theta1'' = sin(theta1 - gamma) at gamma = 0.011: the saddle (gamma, 0) with its stable manifold "
-        "W^s (green, into the saddle) and unstable manifold W^u (red, out of it); other stance orbits in "
-        "thin grey where the manifolds store holds them.",
-        needs=(Need("manifolds", GAMMA_MAIN, None),),
+        caption="Fig. 3. Phase diagram (theta1, theta1') of the stance equation theta1'' = sin(theta1 - gamma) "
+        "at gamma = 0.011: the saddle (gamma, 0) with its stable manifold W^s (green, into the saddle) and "
+        "unstable manifold W^u (red, out of it), other stance orbits in thin grey (energy levels around the "
+        "saddle's), and one walking motion in red: from the period-1 gait's point on T(H) the map U follows "
+        "its stance orbit to the heelstrike on H, and the jump T takes it back to T(H) (theta1 > 0: T(H); "
+        "theta1 < 0, shaded: H).",
+        needs=(MANIFOLDS,),
         draw=phase_portrait,
+        numbers={"gamma": Number("slope gamma", MANIFOLDS, "attr:gamma", "rad", fmt="g")},
     ),
 ]

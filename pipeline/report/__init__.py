@@ -1,6 +1,7 @@
-"""The run report: ``report.html`` (every figure, its caption, the key numbers) in the run directory."""
+"""The run report: ``report.json`` (every number shown, with its store and grid) and ``report.html``
+(every figure, its caption and numbers, the key numbers per slope) in the run directory."""
 
 from .html import write_report
-from .numbers import key_numbers
+from .numbers import read_json, write_json
 
-__all__ = ["key_numbers", "write_report"]
+__all__ = ["read_json", "write_json", "write_report"]

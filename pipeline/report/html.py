@@ -1,7 +1,8 @@
-"""The run report: one self-contained HTML page with every figure, its caption and the key numbers.
+"""The run report: one self-contained HTML page with every figure, its caption and its numbers, and the
+key numbers per slope, all from ``report.json``.
 
-Figures are embedded (base64 PNG) so the page stands alone, and each links its PNG, its PDF and the
-stores it was drawn from by paths relative to the run directory.
+Figures are embedded (base64 PNG) so the page stands alone, and each links its files and the stores
+it was drawn from by paths relative to the run directory.
 """
 
 from __future__ import annotations
@@ -10,7 +11,6 @@ import base64
 import datetime as _dt
 import html
 import json
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -37,111 +37,101 @@ def _rel(path, run_dir: Path) -> str:
     return Path(os.path.relpath(p, run_dir)).as_posix()
 
 
-def _fmt(value) -> str:
-    """A compact, readable rendering of a summary value."""
-    if isinstance(value, bool) or value is None:
-        return html.escape(str(value))
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "NaN"
-        return f"{value:.6g}"
-    if isinstance(value, (list, tuple)):
-        return ", ".join(_fmt(v) for v in value)
-    if isinstance(value, Mapping):
-        return html.escape(json.dumps(value, default=str, sort_keys=True))
-    try:  # numpy scalars
-        return _fmt(value.item())
-    except (AttributeError, ValueError):
-        return html.escape(str(value))
+def _cell(record) -> str:
+    """A number's text, with what it is good to and its store as a tooltip."""
+    if not isinstance(record, Mapping):
+        return html.escape(str(record))
+    grid = json.dumps(record.get("grid", {}), default=str)
+    store = os.path.basename(str(record.get("store", "")))
+    tip = f"{record.get('label', '')}. {record.get('note', '')} store: {store}, grid {grid}"
+    return f'<span title="{html.escape(tip)}">{html.escape(str(record.get("text", "")))}</span>'
 
 
-def _table_kv(mapping: Mapping) -> str:
-    rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{_fmt(v)}</td></tr>" for k, v in mapping.items())
-    return f"<table>{rows}</table>"
-
-
-def _table_rows(mapping: Mapping) -> str:
-    """A table with one row per key (e.g. per gamma) and one column per field of the inner mappings."""
+def _per_gamma_table(rows: Mapping) -> str:
+    """One row per slope, one column per number, each cell a number's text."""
     cols: list[str] = []
-    for inner in mapping.values():
-        for k in inner:
-            if str(k) not in cols:
-                cols.append(str(k))
-    head = "<tr><th></th>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>"
-    body = ""
-    for key, inner in mapping.items():
-        inner = {str(k): v for k, v in inner.items()}
-        cells = "".join(f"<td>{_fmt(inner[c]) if c in inner else ''}</td>" for c in cols)
-        body += f"<tr><th>{html.escape(str(key))}</th>{cells}</tr>"
+    for row in rows.values():
+        cols += [k for k in row if k not in cols]
+    head = "<tr><th>gamma</th>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>"
+    body = "".join(
+        f"<tr><th>{html.escape(str(g))}</th>"
+        + "".join(f"<td>{_cell(row.get(c, ''))}</td>" for c in cols)
+        + "</tr>"
+        for g, row in rows.items()
+    )
     return f"<table>{head}{body}</table>"
 
 
-def _summary_html(summary: Mapping) -> str:
-    """Sections of the summary: nested mappings of mappings become tables, scalars a key/value table."""
-    scalars = {k: v for k, v in summary.items() if not isinstance(v, Mapping)}
-    parts = [_table_kv(scalars)] if scalars else []
-    for key, value in summary.items():
-        if not isinstance(value, Mapping):
-            continue
-        parts.append(f"<h3>{html.escape(str(key))}</h3>")
-        if value and all(isinstance(v, Mapping) for v in value.values()):
-            parts.append(_table_rows(value))
-        else:
-            parts.append(_table_kv(value))
-    return "\n".join(parts)
+def _numbers_list(numbers: Mapping) -> str:
+    """A figure's numbers: label, text, and the store and grid it was read from."""
+    items = "".join(
+        f"<li>{html.escape(r.get('label', k))}: <b>{html.escape(str(r.get('text', '')))}</b> "
+        f"<span class='links'>({html.escape(os.path.basename(str(r.get('store', ''))))}, "
+        f"{html.escape(json.dumps(r.get('grid', {}), default=str))})</span></li>"
+        for k, r in numbers.items()
+    )
+    return f"<ul class='numbers'>{items}</ul>" if items else ""
 
 
 def _figure_html(entry: Mapping, run_dir: Path) -> str:
     name = html.escape(str(entry["name"]))
     caption = html.escape(str(entry.get("caption", "")))
-    png = Path(entry["png"])
-    png_abs = png if png.is_absolute() else run_dir / png
-    png_rel = html.escape(_rel(png, run_dir))
-    if png_abs.exists():
-        b64 = base64.b64encode(png_abs.read_bytes()).decode("ascii")
-        img = f'<a href="{png_rel}"><img src="data:image/png;base64,{b64}" alt="{name}"></a>'
-    else:
-        img = f'<a href="{png_rel}"><img src="{png_rel}" alt="{name}"></a>'
-    links = [f'<a href="{png_rel}">PNG</a>']
-    if entry.get("pdf"):
-        links.append(f'<a href="{html.escape(_rel(entry["pdf"], run_dir))}">PDF</a>')
+    files = [Path(f) for f in entry.get("files", [])]
+    png = next((f for f in files if f.suffix == ".png"), None)
+    img = ""
+    if png is not None:
+        png_abs = png if png.is_absolute() else run_dir / png
+        rel = html.escape(_rel(png, run_dir))
+        if png_abs.exists():
+            b64 = base64.b64encode(png_abs.read_bytes()).decode("ascii")
+            img = f'<a href="{rel}"><img src="data:image/png;base64,{b64}" alt="{name}"></a>'
+    links = [f'<a href="{html.escape(_rel(f, run_dir))}">{f.suffix[1:].upper()}</a>' for f in files]
     stores = [
-        f'<a href="{html.escape(_rel(s, run_dir))}"><code>{html.escape(_rel(s, run_dir))}</code></a>'
+        f'<a href="{html.escape(_rel(s, run_dir))}"><code>{html.escape(os.path.basename(str(s)))}</code></a>'
         for s in entry.get("stores", [])
     ]
     store_html = f"<br>stores: {', '.join(stores)}" if stores else ""
     return (
         f'<figure id="{name}">{img}<figcaption><b>{name}</b>: {caption}'
+        f"{_numbers_list(entry.get('numbers', {}))}"
         f'<div class="links">{" | ".join(links)}{store_html}</div></figcaption></figure>'
     )
 
 
-def write_report(run_dir, entries, summary, title: str = "walkbasin: basin of attraction of passive walking"):
-    """Write ``<run_dir>/report.html`` and return its path.
-
-    **Arguments**: ``run_dir``: the run directory (links are relative to it); ``entries``: list of dicts
-    ``{name, caption, png, pdf, stores: [paths]}`` (paths absolute or relative to ``run_dir``);
-    ``summary``: key numbers, a mapping whose values are scalars, lists, or mappings (a mapping of
-    mappings, e.g. ``{"per_gamma": {0.011: {"area_D": ...}}}``, becomes a table with one row per key).
-    """
+def write_report(run_dir, report: Mapping, title: str = "walkbasin: basin of attraction of passive walking"):
+    """Write ``<run_dir>/report.html`` from ``report`` (the content of ``report.json``: every figure
+    with its caption and numbers, the per-slope and crisis numbers) and return its path. Every number
+    it shows is a record of ``report.json``: value, text, store and grid."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     created = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
+    entries = list(report.get("figures", []))
     toc = "".join(
         f'<li><a href="#{html.escape(str(e["name"]))}">{html.escape(str(e["name"]))}</a></li>'
         for e in entries
     )
-    body = [
-        f"<h1>{html.escape(title)}</h1>",
-        f"<p>Report written {created}; {len(entries)} figures.</p>",
-        "<h2>Key numbers</h2>",
-        _summary_html(summary),
-        "<h2>Figures</h2>",
-        f"<ul>{toc}</ul>",
-        *(_figure_html(e, run_dir) for e in entries),
-    ]
+    intro = f"Report written {created}; {len(entries)} figures; "
+    intro += "every number is in report.json, with the store it was read from and that store's grid."
+    body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(intro)}</p>"]
+    if report.get("per gamma"):
+        body += ["<h2>Key numbers per slope</h2>", _per_gamma_table(report["per gamma"])]
+    if report.get("crisis"):
+        rows = "".join(
+            f"<tr><th>{html.escape(k)}</th><td>{_cell(r)}</td></tr>" for k, r in report["crisis"].items()
+        )
+        body += ["<h2>Boundary crisis</h2>", f"<table>{rows}</table>"]
+    if report.get("stores"):
+        rows = "".join(
+            f"<tr><th><code>{html.escape(name)}</code></th><td>{html.escape(str(r.get('stage')))}</td>"
+            f"<td>{html.escape(str(r.get('status')))}</td><td>{r.get('seconds')} s</td></tr>"
+            for name, r in report["stores"].items()
+        )
+        head = "<tr><th>store</th><th>stage</th><th>status</th><th>time</th></tr>"
+        body += ["<h2>Stores (how obtained in this run)</h2>", f"<table>{head}{rows}</table>"]
+    if report.get("not drawn"):
+        items = "".join(f"<li>{html.escape(str(x))}</li>" for x in report["not drawn"])
+        body += ["<h2>Not drawn</h2>", f"<ul>{items}</ul>"]
+    body += ["<h2>Figures</h2>", f"<ul>{toc}</ul>", *(_figure_html(e, run_dir) for e in entries)]
     page = (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>\n"

@@ -83,6 +83,15 @@ def build(cfg: dict, inputs: dict):
         "boundary_dtheta1": v0(c.outside[1], omega, "theta1' of the nearest point found outside B"),
         "inside_theta1": v0(c.inside[0], rad, "theta1 of the bracket's end in B"),
         "inside_dtheta1": v0(c.inside[1], omega, "theta1' of the bracket's end in B"),
+        "local_in_basin": (
+            ("local_y", "local_x"),
+            c.local_in_basin,
+            {"units": "1", "long_name": "B on the finest local grid"},
+        ),
+    }
+    coords = {
+        "local_x": ("local_x", c.local_x, {"units": rad, "long_name": "theta1 of the finest local grid"}),
+        "local_y": ("local_y", c.local_y, {"units": omega, "long_name": "theta1' of the finest local grid"}),
     }
     attrs = {
         "contact_rule": CONTACT_RULE,
@@ -92,7 +101,7 @@ def build(cfg: dict, inputs: dict):
         "steps_grid": [int(s) for s in steps["steps"].shape],
         "steps_frame": str(steps.attrs["frame"]),
     }
-    return xr.Dataset(data, attrs=attrs)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 STAGE = Stage(

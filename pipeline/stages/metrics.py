@@ -69,10 +69,16 @@ def build(cfg: dict, inputs: dict):
         "S_b": _v0(ent.S_b, "nat", "basin entropy (labels: see entropy_classes)"),
         "S_bb": _v0(ent.S_bb, "nat", "boundary basin entropy"),
         "fractal": _v0(ent.fractal, "1", "S_bb > ln 2 (sufficient test for a fractal boundary)"),
-        "width_D": along("v", r.width_D["width"], "rad", "width of D across W^cs"),
-        "width_B": along("v", r.width_B["width"], "rad", "width of B across W^cs"),
+        "width_D": along(
+            "v", r.width_D["width"], "rad", "mean width of D normal to W^cs (area / arc length)"
+        ),
+        "width_B": along(
+            "v", r.width_B["width"], "rad", "mean width of B normal to W^cs (area / arc length)"
+        ),
         "extent_D": along("v", r.width_D["extent"], "rad", "extent of D across W^cs"),
         "extent_B": along("v", r.width_B["extent"], "rad", "extent of B across W^cs"),
+        "clipped_D": along("v", r.width_D["clipped"], "1", "D leaves the grid's window in this bin"),
+        "clipped_B": along("v", r.width_B["clipped"], "1", "B leaves the grid's window in this bin"),
     }
     coords = {
         "n": along("n", r.n, "1", "pre-image order n of S^-n(D)"),

@@ -79,8 +79,10 @@ def build(cfg: dict, inputs: dict):
             ("gamma", "k"), np.abs(np.asarray(sw.multipliers)), "1", "|multipliers| of the periodic orbit"
         ),
         "boundary_distance": var(
-            "gamma", dist, "rad", "distance of the attractor to the complement of B (section)"
+            "gamma_d", dist, "rad", "closest approach of the attractor to the complement of B"
         ),
+        "boundary_distance_lower": var("gamma_d", lower, "rad", "lower end of boundary_distance's error bar"),
+        "boundary_distance_grid": var("gamma_d", grid_dist, "rad", "the distance grid's own estimate"),
         "lifetime": var("gamma_above", r.lifetime, "steps", "mean steps before falling"),
         "lifetime_err": var("gamma_above", r.lifetime_err, "steps", "standard error of the mean"),
     }

@@ -33,7 +33,9 @@ class Contact(NamedTuple):
     grid's ``spacing``; ``sample``, ``outside``, ``inside``: the attractor sample, the point outside
     B, and the last point of the bracket still in B (each ``(theta1, theta1')``); ``grid_distance``:
     the starting grid's estimate; ``levels``: local grids computed; ``evaluations``: points
-    classified. ``distance == lower == 0`` where a sample itself is outside B."""
+    classified; ``local_x``, ``local_y``, ``local_in_basin``: the finest local grid (its theta1 and
+    theta1' cell-centre axes and B on it, rows along theta1'), for a magnified view of the contact.
+    ``distance == lower == 0`` where a sample itself is outside B."""
 
     distance: float
     lower: float
@@ -45,6 +47,9 @@ class Contact(NamedTuple):
     grid_distance: float
     levels: int
     evaluations: int
+    local_x: np.ndarray
+    local_y: np.ndarray
+    local_in_basin: np.ndarray
 
 
 def _in_basin(gamma, n_max, settings):
@@ -92,10 +97,11 @@ def closest_approach(
     grid_d = float(d_all[k])
     evals = 0
     p = z[k]
+    empty = (np.empty(0), np.empty(0), np.empty((0, 0), bool))
     if not bool(in_b(p[0], p[1])):
-        return Contact(0.0, 0.0, 0.0, 0.0, tuple(p), tuple(p), tuple(p), grid_d, 0, 1)
+        return Contact(0.0, 0.0, 0.0, 0.0, tuple(p), tuple(p), tuple(p), grid_d, 0, 1, *empty)
     best_d, best_q = grid_d, q
-    lower, spacing, done = 0.0, 2.0 * grid_d, 0
+    lower, spacing, done, local = 0.0, 2.0 * grid_d, 0, empty
     pairs = [(p, q)]
     for _ in range(levels):
         # a square around the closest sample holding the ball through the best outside point so far
@@ -106,6 +112,7 @@ def closest_approach(
         mask = np.asarray(in_b(gx, gy))
         evals += mask.size
         done += 1
+        local = (p[0] + axis, p[1] + axis, mask)
         if mask.all():  # nothing outside B at this resolution: the known outside point stays the best
             lower = max(lower, half - spacing / math.sqrt(2.0))
             break
@@ -145,5 +152,15 @@ def closest_approach(
             )
     d, sample, out, inside, bracket = best
     return Contact(
-        float(d), float(min(lower, d)), float(bracket), spacing, sample, out, inside, grid_d, done, evals
+        float(d),
+        float(min(lower, d)),
+        float(bracket),
+        spacing,
+        sample,
+        out,
+        inside,
+        grid_d,
+        done,
+        evals,
+        *local,
     )

@@ -23,7 +23,7 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     ``theta1_range``: bin edges span this interval (default: the theta1 range of the grid's cell
     centres; bins at the ends of a rotated grid are only partly covered). Returns a dict of arrays
     of length ``n_bins``: ``theta1`` (bin centres), ``width``, ``extent`` (NaN where the bin holds
-    no cell of the set), ``offset_min``, ``offset_max``, ``count``.
+    no cell of the set), ``offset_min``, ``offset_max``, ``count``, ``clipped``.
     """
     _check_frame(frame)
     if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
@@ -36,14 +36,18 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     if theta1_range is None:
         theta1_range = (float(T1.min()), float(T1.max()))
     edges = np.linspace(theta1_range[0], theta1_range[1], int(n_bins) + 1)
-    t, d = T1[mask], D1[mask]
+    border = np.zeros(mask.shape, bool)
+    border[[0, -1], :] = True
+    border[:, [0, -1]] = True
+    t, d, on_border = T1[mask], D1[mask], border[mask]
     w = wcs(t, g)
     slope = -np.cos(0.5 * (t - g))
     off = (d - w) / np.sqrt(1.0 + slope**2)
     idx = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, n_bins - 1)
     inside = (t >= edges[0]) & (t <= edges[-1])
-    idx, off = idx[inside], off[inside]
+    idx, off, on_border = idx[inside], off[inside], on_border[inside]
     count = np.bincount(idx, minlength=n_bins)
+    clipped = np.bincount(idx, weights=on_border.astype(float), minlength=n_bins) > 0
     omin = np.full(n_bins, np.nan)
     omax = np.full(n_bins, np.nan)
     if idx.size:
@@ -61,4 +65,5 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
         "offset_min": omin,
         "offset_max": omax,
         "count": count,
+        "clipped": clipped,
     }

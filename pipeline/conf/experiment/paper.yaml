@@ -8,3 +8,7 @@ experiment:
   name: paper
   gammas: [0.011, 0.016, 0.0178, 0.019, 0.0187, 0.01903]
   grids: [section]
+# T^-1(D) (Fig. 9) at the resolution of the basin figures beside it
+preimage:
+  shape: [2048, 2048]
+  chunk: [256, 256]

@@ -36,3 +36,6 @@ sweep:
   distance_grid: smoke
 figures:
   dpi: 60
+contact:
+  cells: 16
+  levels: 2
