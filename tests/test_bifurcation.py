@@ -1,6 +1,7 @@
 """Cascade, crisis and transient chaos: the generic tools on the logistic map, then the walker."""
 
 import numpy as np
+import orbit_reference as ref
 import pytest
 
 from walker.attractor import attractor
@@ -81,23 +82,73 @@ def test_first_flip_agrees_with_multipliers_either_side():
     assert np.all(np.abs(below.multipliers.imag) < 1e-12)
 
 
+# Hand-picked brackets of the first three flips (periods 1, 2, 4): from the paper's figures (period 2
+# at 0.016, period 4 at 0.0178, chaos at 0.019) and a coarse scan; each holds one flip.
+FLIP_BRACKETS = [(0.0145, 0.0155), (0.0170, 0.0180), (0.0181, 0.0182)]
+
+
+def independent_flips(step, cascade):
+    """The first three flips located by orbit_reference.flip_slope on the map ``step``: its own
+    Newton on S^p and Richardson Jacobian, Brent on the eigenvalue criterion ``min Re(mu) = -1``
+    inside FLIP_BRACKETS (walker's cascade points serve only as Newton's first guesses)."""
+    return np.array(
+        [
+            ref.flip_slope(step, b.orbit.points[0], lo, hi, b.period, xtol=1e-13)[0]
+            for b, (lo, hi) in zip(cascade.bifurcations, FLIP_BRACKETS, strict=True)
+        ]
+    )
+
+
 def test_cascade_ordering():
+    """The first three flips (periods 1 -> 2 -> 4 -> 8) and the first Feigenbaum ratio against an
+    independent location of the flips (another algorithm on walker's map: orbit_reference.flip_slope).
+    The first ratio of a cascade is not universal (4.669 is the limit), so it is checked against that
+    computation: measured 5.2592253 both ways, flips within 3e-12; asserted to 1e-10 in gamma and 1e-6
+    relative in the ratio (a flip error e moves the ratio by about e / (g3 - g2) ~ 2e3 e)."""
     c = period_doubling_cascade(3)
     g1, g2, g3 = c.gammas
     assert 0.0150 < g1 < 0.0152 and g1 < g2 < g3 < 0.019
     assert [b.period for b in c.bifurcations] == [1, 2, 4]
     # The paper's figures: period 2 at 0.016, period 4 at 0.0178.
     assert g1 < 0.016 < g2 < 0.0178 < g3
-    assert 3.0 < c.ratios[0] < 8.0
+    flips = independent_flips(ref.walker_map, c)
+    np.testing.assert_allclose(c.gammas, flips, rtol=0, atol=1e-10)
+    ratio = (flips[1] - flips[0]) / (flips[2] - flips[1])
+    assert abs(c.ratios[0] - ratio) < 1e-6 * ratio, (c.ratios[0], ratio)
+
+
+@pytest.mark.slow
+def test_cascade_against_the_scipy_map():
+    """As test_cascade_ordering, with the flips located on the independent scipy map (DOP853,
+    rtol = atol = 1e-13, tests/reference.py): the integrator is independent too. Measured: flips
+    within 3e-12, first ratio 5.2592253 (difference 2e-8)."""
+    c = period_doubling_cascade(3)
+    flips = independent_flips(ref.scipy_map, c)
+    np.testing.assert_allclose(c.gammas, flips, rtol=0, atol=1e-10)
+    ratio = (flips[1] - flips[0]) / (flips[2] - flips[1])
+    assert abs(c.ratios[0] - ratio) < 1e-6 * ratio, (c.ratios[0], ratio)
 
 
 def test_follow_attractor_sweep():
+    """Periods 1, 2, 4 and chaos at the paper's slopes. At the periodic ones the multipliers and the
+    exponent are checked against the orbit found by orbit_reference's own Newton and Jacobian of
+    S^p: multipliers to 1e-6 (walker's default finite-difference step leaves 2.7e-7 at period 4:
+    test_orbits.py::test_period_four_multipliers_to_the_documented_accuracy), exponent equal to
+    log(max |mu|) / p to 0.01 (450 averaged steps, not a whole number of periods: the one-step logs
+    vary by ~1.6 over a period, so ~4e-3 is expected). At 0.019 the exponent is 0.394 (independent
+    two-trajectory estimate, test_attractor) within 0.05 = 4 standard deviations of a 450-step
+    finite-time exponent."""
     gammas = [0.011, 0.016, 0.0178, 0.019]
     sw = follow_attractor(gammas, 2000, 500, seed=0)
     assert list(sw.period) == [1, 2, 4, 0]
     assert not sw.fell.any()
     assert np.isnan(sw.multipliers[3]).all() and np.all(np.abs(sw.multipliers[:3]) < 1.0)
-    assert sw.lyapunov[3] > 0 > sw.lyapunov[2]
+    for i, p in enumerate(sw.period[:3]):
+        _, jac = ref.fixed_point(ref.walker_map, sw.points[i, -1], gammas[i], int(p))
+        mu = np.linalg.eigvals(jac)
+        np.testing.assert_allclose(np.sort_complex(sw.multipliers[i]), np.sort_complex(mu), atol=1e-6)
+        assert abs(sw.lyapunov[i] - np.log(np.max(np.abs(mu))) / p) < 0.01
+    assert abs(sw.lyapunov[3] - 0.394) < 0.05
     assert sw.points.shape == (4, 500, 2)
 
 

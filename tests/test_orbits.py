@@ -4,6 +4,7 @@ the finite-difference Jacobian, continuation, and the first flip of the long gai
 import math
 
 import numpy as np
+import orbit_reference as ref
 import pytest
 from scipy.integrate import solve_ivp
 
@@ -14,6 +15,12 @@ from walker.orbits import continue_orbits, map_jacobian, periodic_orbit, short_p
 GAMMA = 0.009
 # Garcia et al. (1998), long-period gait at gamma = 0.009 (their digits carry an error ~1e-10).
 GARCIA_LONG = np.array([0.20031090049483, -0.19983247291764])
+# Garcia et al. (1998), short-period gait at gamma = 0.009: the digits of Mariano Garcia's own
+# simulation code that produced the paper's results (run_doubpend.m, "initial conditions gam=0.009
+# short step to 1e-10", beside the long-step digits above and the multipliers "loc = 4.000, 0.459";
+# public copy: github.com/KurayamaT/Garcia_origin, run_doubpend.m). Their stated accuracy is 1e-10.
+GARCIA_SHORT = np.array([0.19393736960624, -0.20386692731962])
+GARCIA_SHORT_MULTIPLIERS = np.array([4.000, 0.459])
 
 
 def scipy_stride(theta1, dtheta1, gamma):
@@ -87,11 +94,48 @@ def test_jacobian_matches_differences_of_scipy_map(long_gait):
 
 
 def test_short_period_gait(long_gait):
+    """The unstable short-period gait at gamma = 0.009 against Garcia et al.'s published digits
+    (GARCIA_SHORT, good to 1e-10; measured difference 2.0e-10, -1.2e-10) to 1e-9, as the long gait,
+    and its multipliers against their printed 4.000, 0.459 to the last printed digit (measured 4.0039,
+    0.4596: their three digits carry about 5e-3). Newton's seed (0.1939, -0.2039) is 1e-4 away, so
+    this cannot pass by returning the seed."""
     orb = short_period_orbit(GAMMA)
     assert orb.residual < 1e-12
-    assert np.max(np.abs(orb.points[0] - [0.1939, -0.2039])) < 1e-3
+    assert np.max(np.abs(orb.points[0] - GARCIA_SHORT)) < 1e-9
+    mult = np.sort(np.abs(orb.multipliers))[::-1]
+    np.testing.assert_allclose(mult, GARCIA_SHORT_MULTIPLIERS, atol=5e-3)
     assert not orb.stable and np.max(np.abs(orb.multipliers)) > 1.0
     assert orb.step_times[0] < long_gait.step_times[0]
+
+
+def test_short_period_gait_matches_independent_newton():
+    """An independent computation of the short gait: orbit_reference.fixed_point (its own Newton and
+    Jacobian) on the scipy DOP853 map (rtol = atol = 1e-13, tests/reference.py, the paper's
+    equations written again), started from Garcia's digits: walker's point agrees to 1e-10 and
+    Garcia's digits to 1e-9."""
+    orb = short_period_orbit(GAMMA)
+    z, _ = ref.fixed_point(ref.scipy_map, GARCIA_SHORT, GAMMA, 1, tol=1e-12)
+    assert np.max(np.abs(orb.points[0] - z)) < 1e-10, orb.points[0] - z
+    assert np.max(np.abs(GARCIA_SHORT - z)) < 1e-9
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="walker.orbits.map_jacobian's default step h = 1e-5 is too large for S^4: at the period-4 "
+    "orbit of gamma = 0.0178 its multipliers are off by up to 2.7e-7, depending on the orbit point "
+    "(h ~ 1e-6 converges to ~1e-8), while the module docstring promises J 'to about 1e-11' "
+    "(measured only at the gamma = 0.009 gait)",
+)
+def test_period_four_multipliers_to_the_documented_accuracy():
+    """walker's Jacobian of S^4 at every point of the stable period-4 orbit at gamma = 0.0178 gives
+    its multipliers to 5e-8 (the module docstring of walker.orbits promises J to about 1e-11), against
+    orbit_reference.jacobian at h = 1.25e-6 (Richardson with 2h; h = 6e-7 gives the same to 4e-9,
+    h = 2.5e-6 to 2e-8: converged to ~1e-8, the tolerance leaves a factor 2.5 above that)."""
+    orb = periodic_orbit(0.0178, 4)
+    for z in orb.points:
+        want = np.sort(np.abs(np.linalg.eigvals(ref.jacobian(ref.walker_map, z, 0.0178, 4, h=1.25e-6))))
+        got = np.sort(np.abs(np.linalg.eigvals(map_jacobian(z, 0.0178, 4))))
+        np.testing.assert_allclose(got, want, rtol=0, atol=5e-8)
 
 
 def test_newton_failure_raises():
