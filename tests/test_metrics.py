@@ -197,13 +197,18 @@ def test_area_both_frames():
 
 
 def test_area_with_error():
+    """The error estimate of a disk's pixel count (1024^2 against 256^2) bounds the true error, the
+    reference being the exact area pi r^2: measured error 3.6e-5 against the estimate 1.8e-4, and
+    2.3e-5 against 6.0e-5 for the Richardson value (order 1). (An earlier version accepted any error
+    below 1e-4 as well, which made the bound untested.)"""
     x_f, d_f = disk(1024)
     x_c, d_c = disk(256)
     a, err = m.area_with_error(d_f, x_f, x_f, d_c, x_c, x_c)
     exact = np.pi * 0.09
-    assert abs(a - exact) <= err + 1e-12 or abs(a - exact) < 1e-4
+    assert abs(a - exact) <= err
     assert err == pytest.approx(abs(m.area(d_f, x_f, x_f) - m.area(d_c, x_c, x_c)))
     a_r, err_r = m.area_with_error(d_f, x_f, x_f, d_c, x_c, x_c, order=1)
+    assert abs(a_r - exact) <= err_r
     assert err_r == pytest.approx(err / 3)
     assert a_r == pytest.approx(a + (a - m.area(d_c, x_c, x_c)) / 3)
     with pytest.raises(ValueError):
