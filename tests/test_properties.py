@@ -1,15 +1,24 @@
-"""Properties of U, T and S that hold for every input (hypothesis)."""
+"""Properties of U, T and S that hold for every input (hypothesis).
+
+Every example asserts something: 46-76 % of the window's points fall (backward at t = 0, or forward
+with the hip on the ground), and those examples check the properties of a fall -- its cause against
+the stance energy (computed here at 50 digits, not with walker's formula) and against the independent
+scipy reference, the state and time the cause implies (walker.stride's and walker.heelstrike's
+docstrings), and count_steps' zero steps -- instead of returning early.
+"""
 
 from __future__ import annotations
 
 import math
 
+import mpmath
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference import ref_heelstrike
 
 import walker
-from walker import FALL_BACKWARD, FALL_CAUSES, FALL_NONE
+from walker import FALL_BACKWARD, FALL_CAUSES, FALL_CONTACT_AWAY, FALL_HIP_GROUND, FALL_NONE, FALL_TIMEOUT
 
 GAMMAS = st.sampled_from([0.005, 0.011, 0.016, 0.019, 0.05])
 U = st.floats(-0.04, 0.02)
@@ -25,14 +34,28 @@ def _point(u, v):
     return float(th), float(dth)
 
 
+def _energy_excess_50_digits(theta1, dtheta1, gamma):
+    """E - 1 = theta1'^2/2 + cos(theta1 - gamma) - 1 in 50-digit arithmetic (mpmath), as a float."""
+    with mpmath.workdps(50):
+        x, v = mpmath.mpf(theta1) - mpmath.mpf(gamma), mpmath.mpf(dtheta1)
+        return float(v * v / 2 + mpmath.cos(x) - 1)
+
+
 @FEW
 @given(U, V, GAMMAS)
 def test_stance_energy_conserved_along_a_step(u, v, gamma):
-    """E = theta1'^2/2 + cos(theta1 - gamma) at the pre-impact state (or where the walker fell
-    forward) equals E at the start to 1e-12: theta1 obeys a conservative pendulum equation."""
+    """The stance energy E = theta1'^2/2 + cos(theta1 - gamma) decides the backward fall: in the window
+    theta1 > gamma and theta1' < 0, so the stance leg passes upright exactly when E > 1 (E - 1 at 50
+    digits here). A backward fall is decided at t = 0 (NaN state, time 0); every other step, stepping
+    or falling forward, keeps E to 1e-12 up to the state where it ended (a conservative pendulum)."""
     th, dth = _point(u, v)
+    assert th > gamma and dth < 0.0  # the window's points
     state, t, f = walker.heelstrike(th, dth, gamma)
+    excess = _energy_excess_50_digits(th, dth, gamma)
+    if abs(excess) > 1e-13:  # beyond the rounding of the inputs' own energy
+        assert (f == FALL_BACKWARD) == (excess < 0.0), (f, excess)
     if f == FALL_BACKWARD:
+        assert np.isnan(state).all() and t == 0.0
         return
     e0 = 0.5 * dth * dth + math.cos(th - gamma)
     e1 = 0.5 * state[1] ** 2 + math.cos(state[0] - gamma)
@@ -43,16 +66,28 @@ def test_stance_energy_conserved_along_a_step(u, v, gamma):
 @FEW
 @given(U, V, GAMMAS)
 def test_pre_impact_state_is_on_h(u, v, gamma):
-    """The state U returns satisfies the heelstrike conditions (eqs. 3-5): 2 theta1 - theta2 = 0
-    (1e-12), theta1 < 0, 2 theta1' - theta2' < 0; the step took a positive time."""
+    """A step ends on H (eqs. 3-5): 2 theta1 - theta2 = 0 (1e-12), theta1 < 0, 2 theta1' - theta2' < 0,
+    after a positive time. A fall ends where its cause says (walker.heelstrike): backward at t = 0 with
+    a NaN state; forward (hip on the ground, with or without a contact moving away) at theta1 = -pi/2
+    (1e-12) after a positive time; a time-out at t_max. The cause of a fall equals the independent
+    scipy reference's (tests/reference.py), except where the reference's margin says the orbit passes
+    within 1e-6 of a boundary of D."""
     th, dth = _point(u, v)
     state, t, f = walker.heelstrike(th, dth, gamma)
-    if f != FALL_NONE:
+    if f == FALL_NONE:
+        assert abs(2.0 * state[0] - state[2]) < 1e-12
+        assert state[0] < 0.0
+        assert 2.0 * state[1] - state[3] < 0.0
+        assert t > 0.0
         return
-    assert abs(2.0 * state[0] - state[2]) < 1e-12
-    assert state[0] < 0.0
-    assert 2.0 * state[1] - state[3] < 0.0
-    assert t > 0.0
+    if f == FALL_BACKWARD:
+        assert np.isnan(state).all() and t == 0.0
+    elif f in (FALL_HIP_GROUND, FALL_CONTACT_AWAY):
+        assert abs(state[0] + 0.5 * math.pi) < 1e-12 and 0.0 < t < walker.DEFAULT_SETTINGS.t_max
+    else:
+        assert f == FALL_TIMEOUT and t == walker.DEFAULT_SETTINGS.t_max
+    ref = ref_heelstrike(th, dth, gamma)
+    assert ref.cause == f or ref.margin < 1e-6, (f, ref.cause, ref.margin)
 
 
 @FEW
@@ -69,16 +104,24 @@ def test_jump_maps_into_t_of_h(theta1, dtheta1):
 @given(U, V, GAMMAS)
 def test_stride_maps_t_of_h_into_itself(u, v, gamma):
     """S(T(H)) is in T(H): after a step the next point has theta1 > 0 (the jump of a heelstrike
-    with theta1- < 0), and its full state is T of the pre-impact state."""
+    with theta1- < 0), and its full state is T of the pre-impact state. A fall (walker.stride's
+    docstring): NaN next point, the time at which the fall was decided (0 exactly for the t = 0
+    backward decision, positive otherwise) with heelstrike's cause and time, and count_steps takes 0
+    steps with the same cause, its end state being the starting point."""
     th, dth = _point(u, v)
     a, b, t, f = walker.stride(th, dth, gamma)
+    state, t2, f2 = walker.heelstrike(th, dth, gamma)
+    assert f == f2 and t == t2
     if f != FALL_NONE:
         assert math.isnan(a) and math.isnan(b)
+        assert (t == 0.0) == (f == FALL_BACKWARD) and t >= 0.0
+        assert walker.count_steps(th, dth, gamma, 5) == (0, th, dth, f)
         return
     assert a > 0.0
-    state, t2, _ = walker.heelstrike(th, dth, gamma)
     j = walker.jump(state[0], state[1])
-    assert (a, b) == (j[0], j[1]) and t == t2
+    assert (a, b) == (j[0], j[1])
+    n, _, _, _ = walker.count_steps(th, dth, gamma, 1)
+    assert n == 1
 
 
 @FEW
