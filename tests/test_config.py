@@ -68,13 +68,27 @@ def test_section_frame_needs_positive_theta1(tmp_path, monkeypatch):
         validate(cfg)
 
 
+def test_unwritable_output_root_below_a_file(tmp_path):
+    """An output root below a regular file can be created by no user, root included: refused with one
+    line naming output.root, and nothing is created (this case runs in every environment; the
+    read-only-directory case below only where permissions bind)."""
+    (tmp_path / "afile").write_text("a file, not a directory\n")
+    with pytest.raises(ConfigError, match="output.root") as err:
+        validate(_cfg(output__root=str(tmp_path / "afile" / "out")))
+    assert "\n" not in str(err.value)
+    assert (tmp_path / "afile").read_text() == "a file, not a directory\n"
+    assert sorted(os.listdir(tmp_path)) == ["afile"]
+
+
 def test_unwritable_output_root(tmp_path):
+    """An output root inside a read-only directory (for users whom permissions bind: skipped for
+    root, covered then by test_unwritable_output_root_below_a_file) is refused naming output.root."""
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
     try:
         if os.access(ro, os.W_OK):
-            pytest.skip("running as a user who can write anywhere")
+            pytest.skip("running as a user who can write anywhere (the below-a-file case runs instead)")
         with pytest.raises(ConfigError, match="output.root"):
             validate(_cfg(output__root=str(ro / "out")))
     finally:
@@ -112,11 +126,25 @@ BAD = [
 @pytest.mark.parametrize("args, key", BAD, ids=[" ".join(a) for a, _ in BAD])
 def test_cli_rejects_bad_input(args, key, tmp_path):
     res = run_cli(["grid=smoke", *args], tmp_path, timeout=60)
+    _one_line_exit_2(res, key, tmp_path)
+
+
+def _one_line_exit_2(res, key, tmp_path):
     assert res.returncode == 2, res.stderr
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, res.stderr
     assert key in lines[0] and "Traceback" not in res.stderr
     assert not (tmp_path / "outputs" / "store").exists()
+
+
+def test_cli_refuses_an_output_root_below_a_file(tmp_path):
+    """``output.root=<tmp>/afile/out`` with ``afile`` a regular file: unwritable for every user (root
+    too, unlike a chmod'ed directory), so the CLI's one-line refusal is exercised everywhere: exit 2,
+    one line naming output.root, no traceback, nothing written."""
+    (tmp_path / "afile").write_text("x\n")
+    res = run_cli(["grid=smoke", f"output.root={tmp_path / 'afile' / 'out'}"], tmp_path, timeout=60)
+    _one_line_exit_2(res, "output.root", tmp_path)
+    assert (tmp_path / "afile").read_text() == "x\n"
 
 
 @pytest.mark.parametrize(

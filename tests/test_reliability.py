@@ -12,6 +12,7 @@ from __future__ import annotations
 import glob
 import os
 import random
+import shlex
 import shutil
 import signal
 import subprocess
@@ -467,33 +468,58 @@ def test_enospc_one_line_exit_2_then_resume(tmp_path, ref):
     _rerun_resumes(tmp_path, ref)
 
 
-def _mount_tmpfs(where, size):
-    where.mkdir()
-    res = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)], capture_output=True
-    )
-    if res.returncode != 0:
-        pytest.skip("cannot mount a small tmpfs here (needs root)")
+def _in_a_small_tmpfs(tmp_path, args):
+    """Run ``python -m pipeline *args output.root=<mnt>`` twice in a private mount namespace
+    (``unshare -m`` for root, ``unshare -rm`` -- a user namespace -- for anyone else), ``<mnt>`` a
+    160 KiB tmpfs for the first run and grown to 16 MiB for the second; ``<mnt>`` is copied out after
+    each run (``after_full``, ``after_resume``), since the mount vanishes with the namespace.
+    Returns ``{run: (returncode, stdout, stderr)}``, or None when no namespace or tmpfs can be had."""
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    env = dict(os.environ)
+    env.setdefault("NUMBA_CACHE_DIR", str(tmp_path / ".numba_cache"))
+    env["MPLBACKEND"] = "Agg"
+    lines = ["set -u", f"mount -t tmpfs -o size=160k tmpfs {mnt} || exit 97"]
+    for name, size in (("full", None), ("resume", "16m")):
+        if size:
+            lines.append(f"mount -t tmpfs -o remount,size={size} tmpfs {mnt} || exit 98")
+        cmd = shlex.join([sys.executable, "-m", "pipeline", *args, f"output.root={mnt}"])
+        log = tmp_path / name
+        lines.append(f"{cmd} >{log}.out 2>{log}.err; echo $? >{log}.rc")
+        lines.append(f"cp -a {mnt} {tmp_path / ('after_' + name)}")
+    ns = ["unshare", "-m"] if os.geteuid() == 0 else ["unshare", "-r", "-m"]
+    try:
+        res = subprocess.run([*ns, "sh", "-c", "\n".join(lines)], cwd=tmp_path, env=env, timeout=600)
+    except FileNotFoundError:
+        return None
+    if res.returncode != 0:  # 97/98: no tmpfs; anything else: no namespace (unshare refused)
+        return None
+    return {
+        name: (
+            int((tmp_path / f"{name}.rc").read_text()),
+            *((tmp_path / f"{name}.{e}").read_text() for e in ("out", "err")),
+        )
+        for name in ("full", "resume")
+    }
 
 
 def test_real_full_disk(tmp_path, ref):
-    """A real ENOSPC: output.root on a 160 KiB tmpfs; then the disk grows and the run resumes."""
-    mnt = tmp_path / "mnt"
-    _mount_tmpfs(mnt, "160k")
-    try:
-        full = run_cli([*ARGS, f"output.root={mnt}"], tmp_path)
-        assert full.returncode == 2, (full.returncode, full.stderr[-2000:], full.stdout[-500:])
-        lines = [ln for ln in full.stderr.splitlines() if ln.startswith("storage error")]
-        assert len(lines) == 1 and "ENOSPC" in lines[0] and "Traceback" not in full.stderr, full.stderr[
-            -2000:
-        ]
-        assert_nothing_wrong_trusted(mnt, ref)
-        subprocess.run(["mount", "-o", "remount,size=16m", str(mnt)], check=True)
-        again = run_cli([*ARGS, f"output.root={mnt}"], tmp_path)
-        assert again.returncode == 0, again.stderr[-3000:]
-        assert_same_as_reference(mnt, ref)
-    finally:
-        subprocess.run(["umount", str(mnt)], check=False)
+    """A real ENOSPC: output.root on a 160 KiB tmpfs, in a private mount namespace so that root and
+    non-root users both run it (unshare -m / unshare -rm): exit 2 with one ``storage error`` line
+    naming ENOSPC, no traceback, nothing wrong trusted; then the disk grows and the rerun ends with
+    stores equal to a clean run's. (Where neither namespace is allowed it is skipped, and
+    test_enospc_one_line_exit_2_then_resume covers the same path through the fault hook.)"""
+    out = _in_a_small_tmpfs(tmp_path, ARGS)
+    if out is None:
+        pytest.skip("no mount namespace with a tmpfs here (unshare -m / -rm refused)")
+    rc, stdout, stderr = out["full"]
+    assert rc == 2, (rc, stderr[-2000:], stdout[-500:])
+    lines = [ln for ln in stderr.splitlines() if ln.startswith("storage error")]
+    assert len(lines) == 1 and "ENOSPC" in lines[0] and "Traceback" not in stderr, stderr[-2000:]
+    assert_nothing_wrong_trusted(tmp_path / "after_full", ref)
+    rc, stdout, stderr = out["resume"]
+    assert rc == 0, stderr[-3000:]
+    assert_same_as_reference(tmp_path / "after_resume", ref)
 
 
 # ---- a dask worker killed mid-run ---------------------------------------------------------------------
