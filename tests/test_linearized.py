@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from reference import ref_heelstrike
+from reference import ref_heelstrike, ref_stride
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 
@@ -228,6 +228,9 @@ def test_post_reading_claims():
 
 
 def test_segment_readings_and_t_inverse_d():
+    """The three readings of PQ (segment_pq's docstring): their relations to one another, the paper's
+    C1-C2 relation as the literal reading's exact closed form, and which points lie in T^-1(D), by
+    the scipy reference integrator."""
     x, d_post = lin.segment_pq(G, 41, reading="post")
     _, d_pre = lin.segment_pq(G, 41, reading="pre")
     t_sw, d_sw = lin.segment_pq(G, 41)
@@ -245,13 +248,20 @@ def test_segment_readings_and_t_inverse_d():
     assert abs(slope - 13.3) < 0.05 and abs(intercept + 0.2) < 0.005
     assert np.all(C2 < 0)
 
+    # Membership of each reading in T^-1(D) (T of the point takes a step) by the independent scipy
+    # reference, equal to walker's count_steps, and the chords segment_pq's docstring states (measured
+    # there on 2001 points): "swapped" entirely inside, "post" inside for -0.354 < theta1- < -0.183,
+    # "pre" only for -0.2096 < theta1- < -0.151 (both upper ends lie beyond PQ's -0.199).
     def in_t_inv_d(t, d):
-        return walker.count_steps(-t, d * np.cos(2 * t), G, 1)[0] >= 1
+        th, dth = -t, d * np.cos(2 * t)
+        mine = walker.count_steps(th, dth, G, 1)[0] >= 1
+        ref = np.array([ref_stride(a, b, G)[3] == 0 for a, b in zip(th, dth, strict=True)])
+        np.testing.assert_array_equal(mine, ref)
+        return ref
 
     assert np.all(in_t_inv_d(t_sw, d_sw))
-    inner = slice(4, 37)  # theta1 in about (-0.348, -0.215): well inside the chord (-0.354, -0.183)
-    assert np.all(in_t_inv_d(x, d_post)[inner])
-    assert not np.any(in_t_inv_d(x, d_pre)[:30])
+    np.testing.assert_array_equal(in_t_inv_d(x, d_post), x > -0.354)
+    np.testing.assert_array_equal(in_t_inv_d(x, d_pre), x > -0.2096)
     with pytest.raises(ValueError):
         lin.segment_pq(0.01)
     with pytest.raises(ValueError):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import json
+import math
 import os
 
 from pipeline.testing import run_cli, statuses
@@ -36,6 +37,9 @@ def test_experiment_smoke_draws_every_figure(tmp_path):
     (summary,) = glob.glob(str(tmp_path / "outputs" / "store" / "sweep" / "*.summary.json"))
     numbers = json.loads(open(summary).read())
     assert {"gamma_c", "gamma_c_lo", "gamma_c_hi", "period_doublings", "lifetime_exponent"} <= set(numbers)
+    # ... and hold numbers, not the NaN of a failed bracket (the values themselves: test_crisis_sweep.py)
+    assert numbers["crisis_error"] == "" and math.isfinite(numbers["gamma_c"])
+    assert numbers["gamma_c_lo"] < numbers["gamma_c"] < numbers["gamma_c_hi"]
     # A figure option recomputes no data.
     again = run_cli(["+experiment=smoke", "figures.dpi=40", f"figures.only=[{FIGURES[0].name}]"], tmp_path)
     assert again.returncode == 0, again.stderr[-3000:]
