@@ -99,6 +99,23 @@ def flip_slope(step, guess, lo, hi, p, *, h=3e-6, xtol=1e-13):
     return g, last["z"]
 
 
+# Hand-picked brackets of the first three flips (periods 1, 2, 4): from the paper's figures (period 2
+# at 0.016, period 4 at 0.0178, chaos at 0.019) and a coarse scan; each holds one flip.
+FLIP_BRACKETS = [(0.0145, 0.0155), (0.0170, 0.0180), (0.0181, 0.0182)]
+
+
+def cascade_flips(step, cascade, *, xtol=1e-13):
+    """The first ``len(cascade.bifurcations)`` (at most 3) flips located by :func:`flip_slope` on the
+    map ``step`` inside FLIP_BRACKETS; walker's cascade orbit points (a ``walker.Cascade``) serve only
+    as Newton's first guesses. Returns an array of slopes."""
+    return np.array(
+        [
+            flip_slope(step, b.orbit.points[0], lo, hi, b.period, xtol=xtol)[0]
+            for b, (lo, hi) in zip(cascade.bifurcations, FLIP_BRACKETS, strict=False)
+        ]
+    )
+
+
 def brute_force_period(points, max_period=64, tol=1e-9, tail=256):
     """Smallest p <= ``max_period`` with ``max |z_{k+p} - z_k| <= tol`` over the last ``tail``
     samples of ``points`` (n, 2); 0 when there is none."""

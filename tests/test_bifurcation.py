@@ -82,26 +82,10 @@ def test_first_flip_agrees_with_multipliers_either_side():
     assert np.all(np.abs(below.multipliers.imag) < 1e-12)
 
 
-# Hand-picked brackets of the first three flips (periods 1, 2, 4): from the paper's figures (period 2
-# at 0.016, period 4 at 0.0178, chaos at 0.019) and a coarse scan; each holds one flip.
-FLIP_BRACKETS = [(0.0145, 0.0155), (0.0170, 0.0180), (0.0181, 0.0182)]
-
-
-def independent_flips(step, cascade):
-    """The first three flips located by orbit_reference.flip_slope on the map ``step``: its own
-    Newton on S^p and Richardson Jacobian, Brent on the eigenvalue criterion ``min Re(mu) = -1``
-    inside FLIP_BRACKETS (walker's cascade points serve only as Newton's first guesses)."""
-    return np.array(
-        [
-            ref.flip_slope(step, b.orbit.points[0], lo, hi, b.period, xtol=1e-13)[0]
-            for b, (lo, hi) in zip(cascade.bifurcations, FLIP_BRACKETS, strict=True)
-        ]
-    )
-
-
 def test_cascade_ordering():
     """The first three flips (periods 1 -> 2 -> 4 -> 8) and the first Feigenbaum ratio against an
-    independent location of the flips (another algorithm on walker's map: orbit_reference.flip_slope).
+    independent location of the flips (another algorithm on walker's map: orbit_reference.cascade_flips:
+    its own Newton on S^p and Richardson Jacobian, Brent on the eigenvalue criterion min Re(mu) = -1).
     The first ratio of a cascade is not universal (4.669 is the limit), so it is checked against that
     computation: measured 5.2592253 both ways, flips within 3e-12; asserted to 1e-10 in gamma and 1e-6
     relative in the ratio (a flip error e moves the ratio by about e / (g3 - g2) ~ 2e3 e)."""
@@ -111,7 +95,7 @@ def test_cascade_ordering():
     assert [b.period for b in c.bifurcations] == [1, 2, 4]
     # The paper's figures: period 2 at 0.016, period 4 at 0.0178.
     assert g1 < 0.016 < g2 < 0.0178 < g3
-    flips = independent_flips(ref.walker_map, c)
+    flips = ref.cascade_flips(ref.walker_map, c)
     np.testing.assert_allclose(c.gammas, flips, rtol=0, atol=1e-10)
     ratio = (flips[1] - flips[0]) / (flips[2] - flips[1])
     assert abs(c.ratios[0] - ratio) < 1e-6 * ratio, (c.ratios[0], ratio)
@@ -123,7 +107,7 @@ def test_cascade_against_the_scipy_map():
     rtol = atol = 1e-13, tests/reference.py): the integrator is independent too. Measured: flips
     within 3e-12, first ratio 5.2592253 (difference 2e-8)."""
     c = period_doubling_cascade(3)
-    flips = independent_flips(ref.scipy_map, c)
+    flips = ref.cascade_flips(ref.scipy_map, c)
     np.testing.assert_allclose(c.gammas, flips, rtol=0, atol=1e-10)
     ratio = (flips[1] - flips[0]) / (flips[2] - flips[1])
     assert abs(c.ratios[0] - ratio) < 1e-6 * ratio, (c.ratios[0], ratio)

@@ -24,8 +24,6 @@ from pipeline.engine import Executor, Runner
 from pipeline.results import compose, open_path
 from walker.doubling import period_doubling_cascade
 
-FLIP_BRACKETS = [(0.0145, 0.0155), (0.0170, 0.0180), (0.0181, 0.0182)]  # as test_bifurcation.py
-
 
 def _build(root, overrides):
     with pytest.MonkeyPatch.context() as mp:
@@ -98,12 +96,8 @@ def test_sweep_periods_match_brute_force_orbits(smoke, cascade_sweep):
     above 0.1 by orbit_reference's two-trajectory method). A slope stored as fallen has no attractor:
     8 perturbed samples of the attractor at gamma_ref all fall within 20000 steps. Below the
     accumulation of the cascade the period is also 2^(number of flips below the slope), the flips
-    located by orbit_reference.flip_slope."""
-    cascade = period_doubling_cascade(3)
-    flips = [
-        ref.flip_slope(ref.walker_map, b.orbit.points[0], lo, hi, b.period)[0]
-        for b, (lo, hi) in zip(cascade.bifurcations, FLIP_BRACKETS, strict=True)
-    ]
+    located by orbit_reference.cascade_flips."""
+    flips = ref.cascade_flips(ref.walker_map, period_doubling_cascade(3))
     seen = set()
     for cfg, ds, _ in (smoke, cascade_sweep):
         s = cfg["sweep"]
@@ -156,11 +150,10 @@ def test_boundary_distance_is_the_brute_force_minimum(smoke):
 
 def test_first_flip_in_the_store(smoke):
     """The sweep's period_doublings (one asked for) is the first flip located independently
-    (orbit_reference.flip_slope on walker's map: 0.015088437941) to 1e-10."""
+    (orbit_reference.cascade_flips on walker's map: 0.015088437941) to 1e-10."""
     _, ds, _ = smoke
     (g1,) = ds.attrs["period_doublings"]
-    b = period_doubling_cascade(1).bifurcations[0]
-    want = ref.flip_slope(ref.walker_map, b.orbit.points[0], *FLIP_BRACKETS[0], 1)[0]
+    (want,) = ref.cascade_flips(ref.walker_map, period_doubling_cascade(1))
     assert abs(g1 - want) < 1e-10
 
 
