@@ -156,13 +156,18 @@ def test_stale_kernels_are_dropped_and_fresh_ones_kept(tmp_path):
     source hash; (2) a second import with unchanged sources keeps every cache file (same inode and
     mtime) and gives the same result; (3) after model.py changes (a new jump doubling the rate,
     probe_kernel.py untouched) a bare import drops every .nbi/.nbc file and rewrites the stamp to the
-    new hash; (4) the probe then returns the new jump's result. Control: the same steps on a copy
-    whose guard is disabled serve the stale kernel (the old result after the change) -- numba alone
-    does not see the change, which is what the guard is for."""
+    new hash; (4) the probe then returns the new jump's result (the control,
+    test_without_the_guard_numba_serves_the_stale_kernel, shows numba alone would not)."""
     out = _stale_or_fresh(tmp_path, "guarded", "probe")
     _, pkg = _copy(tmp_path, "hash_only")  # the unchanged sources' hash, computed on a fresh copy
     _check_guarded(out, _expected_hash(pkg), "probe_kernel.probe", 1)
 
+
+def test_without_the_guard_numba_serves_the_stale_kernel(tmp_path):
+    """The control of the test above: the same steps on a copy whose guard is not called at import
+    give the old jump's result after model.py changed, numba's own check (the timestamp of the file
+    defining the kernel, probe_kernel.py, unchanged) keeping the stale kernel. This is what makes the
+    test above able to fail."""
     control = _stale_or_fresh(tmp_path, "unguarded", "probe", guard=False)
     assert control["new"] == control["first"], control  # stale: the old jump's result
     assert control["kernels_after_change"] and control["stamp"] is None  # nothing dropped, no stamp
