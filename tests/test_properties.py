@@ -2,7 +2,7 @@
 
 Every example asserts something: 46-76 % of the window's points fall (backward at t = 0, or forward
 with the hip on the ground), and those examples check the properties of a fall -- its cause against
-the stance energy (computed here at 50 digits, not with walker's formula) and against the independent
+the stance energy (computed here from its definition, not with walker's formula) and against the independent
 scipy reference, the state and time the cause implies (walker.stride's and walker.heelstrike's
 docstrings), and count_steps' zero steps -- instead of returning early.
 """
@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import mpmath
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -34,24 +33,24 @@ def _point(u, v):
     return float(th), float(dth)
 
 
-def _energy_excess_50_digits(theta1, dtheta1, gamma):
-    """E - 1 = theta1'^2/2 + cos(theta1 - gamma) - 1 in 50-digit arithmetic (mpmath), as a float."""
-    with mpmath.workdps(50):
-        x, v = mpmath.mpf(theta1) - mpmath.mpf(gamma), mpmath.mpf(dtheta1)
-        return float(v * v / 2 + mpmath.cos(x) - 1)
+def _energy_excess_direct(theta1, dtheta1, gamma):
+    """E - 1 = theta1'^2/2 + cos(theta1 - gamma) - 1 evaluated directly (not walker's cancellation-free
+    form): absolute error ~3e-16, far below the 1e-13 the test leaves undecided."""
+    return 0.5 * dtheta1 * dtheta1 + math.cos(theta1 - gamma) - 1.0
 
 
 @FEW
 @given(U, V, GAMMAS)
 def test_stance_energy_conserved_along_a_step(u, v, gamma):
     """The stance energy E = theta1'^2/2 + cos(theta1 - gamma) decides the backward fall: in the window
-    theta1 > gamma and theta1' < 0, so the stance leg passes upright exactly when E > 1 (E - 1 at 50
-    digits here). A backward fall is decided at t = 0 (NaN state, time 0); every other step, stepping
-    or falling forward, keeps E to 1e-12 up to the state where it ended (a conservative pendulum)."""
+    theta1 > gamma and theta1' < 0, so the stance leg passes upright exactly when E > 1 (E - 1 from
+    the definition here, not from walker's formula). A backward fall is decided at t = 0 (NaN state,
+    time 0); every other step, stepping or falling forward, keeps E to 1e-12 up to the state where it
+    ended (a conservative pendulum)."""
     th, dth = _point(u, v)
     assert th > gamma and dth < 0.0  # the window's points
     state, t, f = walker.heelstrike(th, dth, gamma)
-    excess = _energy_excess_50_digits(th, dth, gamma)
+    excess = _energy_excess_direct(th, dth, gamma)
     if abs(excess) > 1e-13:  # beyond the rounding of the inputs' own energy
         assert (f == FALL_BACKWARD) == (excess < 0.0), (f, excess)
     if f == FALL_BACKWARD:
