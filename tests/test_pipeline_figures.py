@@ -55,6 +55,9 @@ def test_experiment_smoke_draws_every_figure(smoke_run):
     (summary,) = glob.glob(str(tmp / "outputs" / "store" / "sweep" / "*.summary.json"))
     numbers = json.loads(open(summary).read())
     assert {"gamma_c", "gamma_c_lo", "gamma_c_hi", "period_doublings", "lifetime_exponent"} <= set(numbers)
+    # ... and hold numbers, not the NaN of a failed bracket (the values themselves: test_crisis_sweep.py)
+    assert numbers["crisis_error"] == "" and math.isfinite(numbers["gamma_c"])
+    assert numbers["gamma_c_lo"] < numbers["gamma_c"] < numbers["gamma_c_hi"]
     # A figure option recomputes no data.
     again = run_cli(["+experiment=smoke", "figures.dpi=40", f"figures.only=[{FIGURES[0].name}]"], tmp)
     assert again.returncode == 0, again.stderr[-3000:]
