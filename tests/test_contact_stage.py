@@ -58,12 +58,39 @@ def test_contact_store_equals_brute_force(stores):
     )
     np.testing.assert_allclose(con["distance"].values, nearest, rtol=1e-14, atol=0)
 
-    dmin = float(con["min_distance"])
-    assert dmin == pytest.approx(nearest.min(), rel=1e-14)
+    # the grid's own estimate: the brute-force minimum
+    assert float(con["min_distance_grid"]) == pytest.approx(nearest.min(), rel=1e-14)
+    # the measured closest approach: a stored sample, a point outside B at exactly that distance,
+    # no farther than the grid's estimate, its error bar in order
+    dmin, lower = float(con["min_distance"]), float(con["min_distance_lower"])
     c = np.array([float(con["contact_theta1"]), float(con["contact_dtheta1"])])
     b = np.array([float(con["boundary_theta1"]), float(con["boundary_dtheta1"])])
-    k = np.nonzero((pts == c).all(axis=1))[0]
-    assert k.size >= 1 and nearest[k[0]] == pytest.approx(dmin, rel=1e-14)  # a sample attaining it
-    j = np.nonzero((cells == b).all(axis=1))[0]
-    assert j.size == 1  # a cell centre outside B ...
-    assert np.hypot(*(c - b)) == pytest.approx(dmin, rel=1e-14)  # ... at the smallest distance
+    inside = np.array([float(con["inside_theta1"]), float(con["inside_dtheta1"])])
+    assert (pts == c).all(axis=1).any()
+    assert np.hypot(*(c - b)) == pytest.approx(dmin, rel=1e-12)
+    assert 0 <= lower <= dmin <= nearest.min() * (1 + 1e-12)
+    assert np.hypot(*(b - inside)) <= float(con["min_distance_bracket"]) * (1 + 1e-9)
+
+
+def test_contact_points_are_what_they_claim(stores):
+    """Independently of the measurement: the point it found outside B is outside B and the end of
+    its bracket inside B is in B (walker.count_steps, plain rule, the steps store's n_max); and 400
+    random points of the disk of radius min_distance_lower around the contact sample are all in B
+    (what the lower end of the error bar claims, at the local grid's resolution)."""
+    import walker
+
+    gamma, ds = stores
+    con, steps = ds["contact"], ds["steps"]
+    n_max = int(steps.attrs["n_max"])
+
+    def walked(th, dth):
+        return walker.count_steps(np.asarray(th, float), np.asarray(dth, float), gamma, n_max)[0]
+
+    assert walked(float(con["boundary_theta1"]), float(con["boundary_dtheta1"])) < n_max
+    assert walked(float(con["inside_theta1"]), float(con["inside_dtheta1"])) == n_max
+    rng = np.random.default_rng(7)
+    r = float(con["min_distance_lower"]) * np.sqrt(rng.uniform(0, 1, 400))
+    a = rng.uniform(0, 2 * np.pi, 400)
+    th = float(con["contact_theta1"]) + r * np.cos(a)
+    dth = float(con["contact_dtheta1"]) + r * np.sin(a)
+    assert np.all(walked(th, dth) == n_max)

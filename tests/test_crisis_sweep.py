@@ -125,27 +125,31 @@ def test_sweep_periods_match_brute_force_orbits(smoke, cascade_sweep):
 
 
 def test_boundary_distance_is_the_brute_force_minimum(smoke):
-    """boundary_distance at each distance slope equals the minimum, over the stored attractor samples
-    and over the cells of that slope's steps store outside B, of the Euclidean distance in
-    (theta1, theta1') -- computed here with plain numpy, every sample against every cell -- to 1e-14;
-    NaN at the other slopes."""
+    """At each distance slope (every distance_every-th sweep slope and sweep.distance_gammas),
+    boundary_distance_grid equals the minimum, over the samples of that slope's attractor store and
+    the cells of its steps store outside B, of the Euclidean distance in (theta1, theta1') --
+    computed here with plain numpy, every sample against every cell -- to 1e-14; the measured
+    boundary_distance is no larger, and its error bar is in order."""
     cfg, ds, store_root = smoke
     inputs = ast.literal_eval(ds.attrs["inputs"])  # the input stores the sweep recorded reading
-    every = cfg["sweep"]["distance_every"]
-    for i, g in enumerate(ds["gamma"].values):
-        got = float(ds["boundary_distance"].values[i])
-        if i % every:
+    g_all = ds["gamma"].values
+    want = np.unique(np.r_[g_all[:: cfg["sweep"]["distance_every"]], cfg["sweep"]["distance_gammas"]])
+    np.testing.assert_allclose(ds["gamma_d"].values, want, rtol=0, atol=0)
+    for i, g in enumerate(ds["gamma_d"].values):
+        got, grid = float(ds["boundary_distance"].values[i]), float(ds["boundary_distance_grid"].values[i])
+        att = open_path(os.path.join(store_root, "attractor", inputs[f"attractor_{i}"]))
+        if att.attrs["fell"]:
             assert math.isnan(got)
             continue
         st = open_path(os.path.join(store_root, "steps", inputs[f"steps_{i}"]))
         assert st.attrs["gamma"] == pytest.approx(float(g), rel=1e-12)
         out = ~st["in_basin"].values
         cells = np.column_stack([st["theta1"].values[out], st["dtheta1"].values[out]])
-        pts = np.column_stack([ds["theta1"].values[i], ds["dtheta1"].values[i]])
+        pts = np.column_stack([att["theta1"].values, att["dtheta1"].values])
         pts = pts[np.isfinite(pts[:, 0])]
-        assert pts.shape[0] == cfg["sweep"]["n_samples"] and cells.shape[0] > 0
         d = np.sqrt(((pts[:, None, :] - cells[None, :, :]) ** 2).sum(axis=-1)).min()
-        assert got == pytest.approx(d, rel=1e-14), (g, got, d)
+        assert grid == pytest.approx(d, rel=1e-14), (g, grid, d)
+        assert 0 <= float(ds["boundary_distance_lower"].values[i]) <= got <= grid * (1 + 1e-12)
 
 
 def test_first_flip_in_the_store(smoke):

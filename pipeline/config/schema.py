@@ -291,6 +291,10 @@ class ContactConf:
     rays: int = field(
         default=16, metadata=meta("segments bisected from the closest samples", Integer(1, 1000))
     )
+    starts: int = field(
+        default=3,
+        metadata=meta("candidate contacts refined (well-separated nearest cells of the grid)", Integer(1, 64)),
+    )
     rel_tol: float = field(
         default=1e-3,
         metadata=meta("bisection bracket relative to the distance", Number(1e-9, 0.1)),

@@ -316,7 +316,7 @@ def draw_attractor(ax, attractor, frame: str):
     ok = np.isfinite(x) & np.isfinite(y)
     distinct = np.unique(np.round(np.c_[x[ok], y[ok]], 9), axis=0).shape[0]
     periodic = distinct <= 32
-    size, alpha = (28.0, 1.0) if periodic else (0.6, 0.35)
+    size, alpha = (28.0, 1.0) if periodic else (0.25, 0.15)
     ax.scatter(
         x[ok],
         y[ok],

@@ -175,11 +175,11 @@ def _contact_spec(name, gamma, letter_, caption):
         _contact_inset(ax, c, data[att], (float(cx), float(cy)), (float(bx), float(by)))
         ax.set_title(
             rf"$\gamma = {shown['gamma'].text.replace(' rad', '')}$: closest approach of the attractor "
-            f"to the complement of $B$ = {shown['distance'].text}\n(measured; finest local grid "
+            f"to the complement of $B$\n= {shown['distance'].text} (measured; finest local grid "
             f"{shown['resolution'].text})",
-            fontsize=9,
+            fontsize=8.5,
         )
-        letter(ax, letter_)
+        ax.set_title(letter_, loc="left", fontsize=12, fontweight="bold")
         return fig
 
     return FigureSpec(name, caption, (main, att, con, man), draw, numbers)
@@ -190,7 +190,7 @@ def _contact_inset(ax, c, attractor, contact, outside):
     measurement, the attractor samples there, the closest sample and the point found outside B."""
     from matplotlib.colors import ListedColormap
 
-    ins = ax.inset_axes([0.56, 0.56, 0.42, 0.42])
+    ins = ax.inset_axes([0.04, 0.58, 0.38, 0.38])
     lx, ly = np.asarray(c["local_x"].values), np.asarray(c["local_y"].values)
     if lx.size > 1:
         hx, hy = 0.5 * (lx[1] - lx[0]), 0.5 * (ly[1] - ly[0])
@@ -218,8 +218,18 @@ def _contact_inset(ax, c, attractor, contact, outside):
     ins.plot(*contact, "o", mfc="none", mec="red", ms=7, mew=1.5, zorder=6)
     ins.plot(*outside, "x", color="red", ms=7, mew=1.8, zorder=7)
     ins.plot([contact[0], outside[0]], [contact[1], outside[1]], color="red", lw=1.0, zorder=6)
-    ins.tick_params(labelsize=6)
-    ins.set_title("contact, magnified (finest local grid)", fontsize=7)
+    ins.set_xticks([])
+    ins.set_yticks([])
+    width = float(lx[-1] - lx[0]) if lx.size > 1 else float("nan")
+    ins.text(
+        0.5,
+        -0.04,
+        f"contact, magnified: {width:.2g} rad across (finest local grid)",
+        transform=ins.transAxes,
+        ha="center",
+        va="top",
+        fontsize=6.5,
+    )
     for sp in ins.spines.values():
         sp.set_edgecolor("red")
     ax.indicate_inset_zoom(ins, edgecolor="red")

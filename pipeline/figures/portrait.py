@@ -53,55 +53,28 @@ def _walking_motion(ax, ds):
     post, pre = ds.attrs.get("gait_post", [np.nan] * 2), ds.attrs.get("gait_pre", [np.nan] * 2)
     if not (np.all(np.isfinite(th)) and np.all(np.isfinite(pre))):
         return None
-    ax.plot(th, dth, color=COLOR_GAIT, lw=2.4, zorder=6)
-    i = th.size // 2
+    red = {"color": COLOR_GAIT}
+    ax.plot(th, dth, lw=2.4, zorder=6, **red)
+    i = th.size // 4  # a quarter of the way along: clear of the saddle's label
     ax.annotate(
         "",
         xy=(th[i + 1], dth[i + 1]),
         xytext=(th[i - 1], dth[i - 1]),
-        arrowprops={"arrowstyle": "-|>", "color": COLOR_GAIT, "lw": 2},
+        arrowprops={"arrowstyle": "-|>", "lw": 2, **red},
     )
+    ax.annotate(r"$U$", (th[i], dth[i]), textcoords="offset points", xytext=(8, 4), fontsize=13, **red)
+    # T: from H back to T(H), drawn as an arc below the stance arc
+    arc = {"arrowstyle": "-|>", "lw": 1.6, "ls": "--", "connectionstyle": "arc3,rad=0.35", **red}
+    ax.annotate("", xy=tuple(post), xytext=tuple(pre), arrowprops=arc, zorder=6)
+    low = min(post[1], pre[1]) - 0.18 * abs(post[0] - pre[0])
+    ax.annotate(r"$T$", (0.5 * (post[0] + pre[0]), low), ha="center", va="top", fontsize=13, **red)
+    for point in (pre, post):
+        ax.plot(*point, "o", ms=6, zorder=7, **red)
     ax.annotate(
-        r"$U$",
-        (th[i], dth[i]),
-        textcoords="offset points",
-        xytext=(0, -16),
-        color=COLOR_GAIT,
-        fontsize=12,
-        ha="center",
+        r"on $H$", tuple(pre), textcoords="offset points", xytext=(-8, 4), ha="right", fontsize=9, **red
     )
-    ax.annotate(
-        "",
-        xy=tuple(post),
-        xytext=tuple(pre),
-        arrowprops={
-            "arrowstyle": "-|>",
-            "color": COLOR_GAIT,
-            "lw": 1.6,
-            "ls": "--",
-            "connectionstyle": "arc3,rad=-0.25",
-        },
-        zorder=6,
-    )
-    mid = (0.5 * (post[0] + pre[0]), 0.5 * (post[1] + pre[1]))
-    ax.annotate(
-        r"$T$", mid, textcoords="offset points", xytext=(0, 14), color=COLOR_GAIT, fontsize=12, ha="center"
-    )
-    ax.plot(*pre, "o", color=COLOR_GAIT, ms=6, zorder=7)
-    ax.plot(*post, "o", color=COLOR_GAIT, ms=6, zorder=7)
-    ax.annotate(
-        r"on $H$ (heelstrike)",
-        tuple(pre),
-        textcoords="offset points",
-        xytext=(-8, 8),
-        ha="right",
-        fontsize=9,
-        color=COLOR_GAIT,
-    )
-    ax.annotate(
-        r"on $T(H)$", tuple(post), textcoords="offset points", xytext=(8, 8), fontsize=9, color=COLOR_GAIT
-    )
-    return Line2D([], [], color=COLOR_GAIT, lw=2.4, label=r"walking: $U$ then $T$ (period-1 gait)")
+    ax.annotate(r"on $T(H)$", tuple(post), textcoords="offset points", xytext=(8, 4), fontsize=9, **red)
+    return Line2D([], [], lw=2.4, label=r"walking: $U$ then $T$ (period-1 gait)", **red)
 
 
 def phase_portrait(data, shown):
@@ -113,18 +86,9 @@ def phase_portrait(data, shown):
     fig = new_figure(7.6, 5.6)
     ax = fig.subplots()
     ax.axvspan(-2.0, 0.0, color="#eef2fa", lw=0, zorder=0)
-    ax.text(
-        0.01, 0.02, r"$\theta_1 < 0$: heelstrikes ($H$)", transform=ax.transAxes, fontsize=8, color="0.35"
-    )
-    ax.text(
-        0.99,
-        0.02,
-        r"$\theta_1 > 0$: just after them ($T(H)$)",
-        transform=ax.transAxes,
-        fontsize=8,
-        color="0.35",
-        ha="right",
-    )
+    note = {"transform": ax.transAxes, "fontsize": 8, "color": "0.35", "va": "top"}
+    ax.text(0.01, 0.99, r"$\theta_1 < 0$: heelstrikes ($H$)", **note)
+    ax.text(0.99, 0.99, r"$\theta_1 > 0$: just after them ($T(H)$)", ha="right", **note)
     ot = ds["orbit_theta1"].transpose("orbit", "p").values
     od = ds["orbit_dtheta1"].transpose("orbit", "p").values
     for a, b in zip(ot, od, strict=True):
@@ -148,10 +112,10 @@ def phase_portrait(data, shown):
     gait = _walking_motion(ax, ds)
     if gait is not None:
         handles.append(gait)
-    allx = np.concatenate([bt.ravel(), [gamma]])
-    ally = np.concatenate([bd.ravel(), [0.0]])
-    ax.set_xlim(float(np.nanmin(allx)), float(np.nanmax(allx)))
-    ax.set_ylim(float(np.nanmin(ally)), float(np.nanmax(ally)))
+    # around the saddle, wide enough for the walking motion and the turn-back orbits
+    reach = 0.75
+    ax.set_xlim(gamma - reach, gamma + reach)
+    ax.set_ylim(-reach, reach)
     ax.set_xlabel(AXIS_LABELS["section"][0])
     ax.set_ylabel(AXIS_LABELS["section"][1])
     ax.set_title(rf"stance phase portrait, $\gamma = {shown['gamma'].text.replace(' rad', '')}$", fontsize=10)

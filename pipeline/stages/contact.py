@@ -36,20 +36,38 @@ def measure(steps, samples, gamma: float, contact: dict):
     near = distance_to_complement(
         z[:, 0], z[:, 1], steps["in_basin"].values, steps["theta1"].values, steps["dtheta1"].values
     )
-    k = int(np.argmin(near.distance))
     settings = integrator_settings(json.loads(steps.attrs["integrator"]))
-    c = closest_approach(
-        z,
-        (near.theta1[k], near.dtheta1[k]),
-        gamma,
-        int(steps.attrs["n_max"]),
-        cells=contact["cells"],
-        levels=contact["levels"],
-        rays=contact["rays"],
-        rel_tol=contact["rel_tol"],
-        settings=settings,
-    )
-    return near, c
+    found = [
+        closest_approach(
+            z,
+            start,
+            gamma,
+            int(steps.attrs["n_max"]),
+            cells=contact["cells"],
+            levels=contact["levels"],
+            rays=contact["rays"],
+            rel_tol=contact["rel_tol"],
+            settings=settings,
+        )
+        for start in candidates(near, contact["starts"])
+    ]
+    return near, min(found, key=lambda c: c.distance)
+
+
+def candidates(near, n: int) -> list[tuple[float, float]]:
+    """Up to ``n`` cells outside B to refine from: the nearest one to the samples, then the next
+    nearest that lie at least twice the grid's distance from those chosen (another part of the
+    boundary, where the grid may have missed a closer approach)."""
+    order = np.argsort(near.distance)
+    sep = 2.0 * float(near.distance[order[0]])
+    out: list[tuple[float, float]] = []
+    for k in order:
+        q = (float(near.theta1[k]), float(near.dtheta1[k]))
+        if all(np.hypot(q[0] - a, q[1] - b) >= sep for a, b in out):
+            out.append(q)
+            if len(out) == n:
+                break
+    return out
 
 
 def build(cfg: dict, inputs: dict):

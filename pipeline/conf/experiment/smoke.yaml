@@ -39,3 +39,4 @@ figures:
 contact:
   cells: 16
   levels: 2
+  starts: 1
