@@ -293,7 +293,9 @@ class ContactConf:
     )
     starts: int = field(
         default=3,
-        metadata=meta("candidate contacts refined (well-separated nearest cells of the grid)", Integer(1, 64)),
+        metadata=meta(
+            "candidate contacts refined (well-separated nearest cells of the grid)", Integer(1, 64)
+        ),
     )
     rel_tol: float = field(
         default=1e-3,

@@ -94,7 +94,7 @@ def build(cfg: dict, inputs: dict):
         ),
         "min_distance_lower": v0(c.lower, rad, "lower end of min_distance's error bar (see contact_rule)"),
         "min_distance_bracket": v0(c.bracket, rad, "last bisection interval of min_distance"),
-        "min_distance_grid": v0(c.grid_distance, rad, "the steps grid's nearest cell centre outside B"),
+        "min_distance_grid": v0(near.distance.min(), rad, "the steps grid's nearest cell centre outside B"),
         "contact_theta1": v0(c.sample[0], rad, "theta1 of the closest sample"),
         "contact_dtheta1": v0(c.sample[1], omega, "theta1' of the closest sample"),
         "boundary_theta1": v0(c.outside[0], rad, "theta1 of the nearest point found outside B"),

@@ -62,8 +62,8 @@ def build(cfg: dict, inputs: dict):
         if bool(att.attrs.get("fell", True)):
             continue
         pts = np.column_stack([att["theta1"].values, att["dtheta1"].values])
-        _, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"])
-        dist[i], lower[i], grid_dist[i] = c.distance, c.lower, c.grid_distance
+        near, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"])
+        dist[i], lower[i], grid_dist[i] = c.distance, c.lower, float(near.distance.min())
 
     def var(dims, values, units, long_name):
         return (dims, values, {"units": units, "long_name": long_name})

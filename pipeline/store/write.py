@@ -38,6 +38,7 @@ from .checksums import (
     tile_vars,
     tiles_digest,
 )
+from .chunks import chunk_key, consolidated, encode_chunk, put_chunks, refresh_root_attrs
 from .errors import DamagedTiles, StoreError
 from .metadata import seal
 from .paths import fs, is_url, summary_path, tmp_path
@@ -202,55 +203,41 @@ def _write_template(tmp: str, ds) -> None:
 
 
 def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) -> None:
-    """Write one tile's data into its region with the checksums of the values written, then (only
-    then) set its ``done`` element."""
-    import asyncio
-
-    import zarr.api.asynchronous as za
-    from zarr.core.sync import sync
-
+    """Write one tile's data -- exactly one chunk of each of its variables -- with the checksums of
+    the values written, then (only then) set its ``done`` element. Each chunk is encoded with its
+    array's codecs and written directly (:mod:`pipeline.store.chunks`), the data and checksums in
+    one batch, the ``done`` mark after."""
     faults.maybe_enospc(path)
     i, j = tile_index
-
-    # On zarr's event loop, concurrently: one round trip per tile rather than one per variable.
-    # The consolidated metadata (written with the template, unchanged until completion) saves
-    # opening every array; the template fixed dtypes, fill values and chunks, so the values cast to
-    # the stored dtype are exactly what an xarray region write would store.
-    async def write_data():
-        group = await za.open_group(path, mode="r+", zarr_format=2, use_consolidated=True)
-        checksum = await group.getitem(CHECKSUM)
-        names = json.loads(checksum.attrs["variables"])
-        arrays = [await group.getitem(n) for n in names]
-        values = [
-            np.asarray(tile_ds[n].values).astype(a.dtype, copy=False)
-            for n, a in zip(names, arrays, strict=True)
-        ]
-        # Not read back: the writes raise on failure, and every later check (cache hit, reader,
-        # resume) re-reads and compares.
-        sums = np.array([tile_sum(v) for v in values], dtype=np.uint64)
-        await asyncio.gather(
-            *(
-                a.setitem(tuple(region[d] for d in tile_ds[n].dims), v)
-                for n, a, v in zip(names, arrays, values, strict=True)
-            ),
-            checksum.setitem((i, j, slice(None)), sums),
-        )
-        return await group.getitem(DONE)
-
-    done = sync(write_data())
+    cons = consolidated(path)  # written with the template, unchanged until completion
+    meta = {k[: -len("/.zarray")]: v for k, v in cons.items() if k.endswith("/.zarray")}
+    names = json.loads(cons[f"{CHECKSUM}/.zattrs"]["variables"])
+    batch, sums = {}, []
+    for name in names:
+        var = tile_ds[name]
+        values = np.asarray(var.values).astype(np.dtype(meta[name]["dtype"]), copy=False)
+        sums.append(tile_sum(values))
+        index = [region[d].start // c for d, c in zip(var.dims, meta[name]["chunks"], strict=True)]
+        batch[chunk_key(name, meta[name], index)] = encode_chunk(meta[name], values)
+    nvar = len(names)
+    batch[chunk_key(CHECKSUM, meta[CHECKSUM], (i, j, 0))] = encode_chunk(
+        meta[CHECKSUM], np.array(sums, dtype=np.uint64).reshape(1, 1, nvar)
+    )
+    # Not read back: the writes raise on failure, and every later check (cache hit, reader,
+    # resume) re-reads and compares.
+    put_chunks(path, batch)
     faults.kill_at("tile")
-    sync(done.setitem((i, j), True))
+    put_chunks(path, {chunk_key(DONE, meta[DONE], (i, j)): encode_chunk(meta[DONE], np.ones((1, 1), bool))})
 
 
 def reopen(path: str, tiles) -> None:
     """Clear the ``done`` marks of ``tiles`` and set ``complete=False`` (damaged tiles are recomputed)."""
-    import zarr
 
     g = group(path, "r+")
     changing = {*tile_vars(g), DONE, CHECKSUM}
     sums = {k: v for k, v in dict(g.attrs.get("checksums") or {}).items() if k not in changing}
     g.attrs.update({"complete": False, "checksums": sums})  # first: never complete with stale sums
-    zarr.consolidate_metadata(path, zarr_format=2)
+    refresh_root_attrs(path)  # the arrays' metadata is unchanged
     for i, j in tiles:
         g[DONE][i, j] = False
 
@@ -267,7 +254,6 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     Both metadata writes are atomic (zarr writes a temp file and renames it); readers go by the
     consolidated metadata, which says complete only after the last one.
     """
-    import zarr
 
     try:
         g = group(path, "r+")
@@ -303,7 +289,7 @@ def mark_complete(path: str, *, verify: bool = True) -> None:
     # (written atomically); .zmetadata (the arrays' metadata, unchanged here) is refreshed after.
     g.attrs.update({"checksums": sums, "complete": True})
     faults.kill_at("consolidate")
-    zarr.consolidate_metadata(path, zarr_format=2)
+    refresh_root_attrs(path)  # the arrays' metadata is unchanged
 
 
 def publish(path: str, ds, summary: dict | None = None) -> None:
