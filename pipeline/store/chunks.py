@@ -18,13 +18,14 @@ import numpy as np
 
 from .paths import fs, is_url
 
-__all__ = ["consolidated", "encode_chunk", "chunk_key", "put_chunks", "refresh_root_attrs"]
+__all__ = ["consolidated", "encode_chunk", "chunk_key", "is_empty", "put_chunks", "refresh_root_attrs"]
 
 
 def consolidated(path: str) -> dict:
     """The store's consolidated metadata: ``{"<array>/.zarray": ..., "<array>/.zattrs": ..., ...}``."""
     if is_url(path):
         f, p = fs(path)
+        f.invalidate_cache(p)  # a listing cached before the template was written would hide it
         with f.open(f"{p}/.zmetadata", "rb") as fh:
             return json.load(fh)["metadata"]
     with open(os.path.join(path, ".zmetadata"), "rb") as fh:
@@ -58,9 +59,23 @@ def chunk_key(name: str, meta: dict, index) -> str:
     return f"{name}/{sep.join(str(int(i)) for i in index)}"
 
 
-def put_chunks(path: str, chunks: dict) -> None:
-    """Write ``{key: bytes}`` under the store at ``path``: one batch to an object store, plain file
-    writes on a file system."""
+def is_empty(meta: dict, values) -> bool:
+    """Whether a chunk holds only its array's fill value: zarr (``write_empty_chunks=False``, its
+    default) stores no file for it, and a reader gets the fill value."""
+    a = np.asarray(values)
+    fill = meta.get("fill_value")
+    if fill is None:
+        return not np.any(a)
+    if isinstance(fill, str) or (isinstance(fill, float) and np.isnan(fill)):  # "NaN", as zarr writes it
+        return bool(np.all(np.isnan(a))) if str(fill).lower() == "nan" and a.dtype.kind == "f" else False
+    return bool(np.all(a == fill))
+
+
+def put_chunks(path: str, chunks: dict, empty=()) -> None:
+    """Write ``{key: bytes}`` under the store at ``path`` and drop the chunks of ``empty`` keys (those
+    that hold only the fill value: as zarr does, no file; a stale one from an earlier write would be
+    read instead). One batch to an object store (empty chunks are written there, not looked up
+    and deleted); plain file writes on a file system."""
     if is_url(path):
         f, p = fs(path)
         f.pipe({f"{p}/{k}": v for k, v in chunks.items()})
@@ -68,6 +83,11 @@ def put_chunks(path: str, chunks: dict) -> None:
     for key, data in chunks.items():
         with open(os.path.join(path, key), "wb") as fh:
             fh.write(data)
+    for key in empty:
+        try:
+            os.remove(os.path.join(path, key))
+        except FileNotFoundError:
+            pass
 
 
 def refresh_root_attrs(path: str) -> None:

@@ -47,6 +47,7 @@ def _read_text(path: str) -> str | None:
     try:
         if is_url(path):
             f, p = fs(path)
+            f.invalidate_cache(os.path.dirname(p))  # see pipeline.store.chunks.consolidated
             with f.open(p, "rb") as fh:
                 return fh.read().decode()
         with open(path, "rb") as fh:

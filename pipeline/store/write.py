@@ -38,7 +38,7 @@ from .checksums import (
     tile_vars,
     tiles_digest,
 )
-from .chunks import chunk_key, consolidated, encode_chunk, put_chunks, refresh_root_attrs
+from .chunks import chunk_key, consolidated, encode_chunk, is_empty, put_chunks, refresh_root_attrs
 from .errors import DamagedTiles, StoreError
 from .metadata import seal
 from .paths import fs, is_url, summary_path, tmp_path
@@ -212,20 +212,24 @@ def write_tile(path: str, tile_ds, region: dict, tile_index: tuple[int, int]) ->
     cons = consolidated(path)  # written with the template, unchanged until completion
     meta = {k[: -len("/.zarray")]: v for k, v in cons.items() if k.endswith("/.zarray")}
     names = json.loads(cons[f"{CHECKSUM}/.zattrs"]["variables"])
-    batch, sums = {}, []
+    batch, empty, sums = {}, [], []
     for name in names:
         var = tile_ds[name]
         values = np.asarray(var.values).astype(np.dtype(meta[name]["dtype"]), copy=False)
         sums.append(tile_sum(values))
         index = [region[d].start // c for d, c in zip(var.dims, meta[name]["chunks"], strict=True)]
-        batch[chunk_key(name, meta[name], index)] = encode_chunk(meta[name], values)
+        key = chunk_key(name, meta[name], index)
+        if is_empty(meta[name], values) and not is_url(path):
+            empty.append(key)
+        else:
+            batch[key] = encode_chunk(meta[name], values)
     nvar = len(names)
     batch[chunk_key(CHECKSUM, meta[CHECKSUM], (i, j, 0))] = encode_chunk(
         meta[CHECKSUM], np.array(sums, dtype=np.uint64).reshape(1, 1, nvar)
     )
     # Not read back: the writes raise on failure, and every later check (cache hit, reader,
     # resume) re-reads and compares.
-    put_chunks(path, batch)
+    put_chunks(path, batch, empty)
     faults.kill_at("tile")
     put_chunks(path, {chunk_key(DONE, meta[DONE], (i, j)): encode_chunk(meta[DONE], np.ones((1, 1), bool))})
 
