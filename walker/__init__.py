@@ -47,6 +47,7 @@ from .model import (
     to_rotated,
     wcu,
 )
+from .noise import noisy_count_steps, noisy_count_steps_serial, noisy_slopes
 from .orbits import (
     Cascade,
     OrbitBranch,
@@ -97,6 +98,9 @@ __all__ = [
     "OrbitRegions",
     "count_steps",
     "count_steps_serial",
+    "noisy_count_steps",
+    "noisy_count_steps_serial",
+    "noisy_slopes",
     "energy_excess",
     "from_rotated",
     "heelstrike",

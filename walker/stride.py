@@ -93,6 +93,14 @@ def _check_gamma(gamma):
     return g
 
 
+def _check_n_max(n_max):
+    if isinstance(n_max, (bool, np.bool_)) or not (
+        isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767
+    ):
+        raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
+    return int(n_max)
+
+
 def _check_points(theta1, dtheta1):
     for name, val in (("theta1", theta1), ("dtheta1", dtheta1)):
         arr = np.asarray(val)
@@ -255,10 +263,7 @@ def _capture_args(capture, n_max):
 
 def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None):
     gamma = _check_gamma(gamma)
-    if isinstance(n_max, (bool, np.bool_)) or not (
-        isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767
-    ):
-        raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
+    n_max = _check_n_max(n_max)
     cap = _capture_args(capture, n_max)
     a, b = _check_points(theta1, dtheta1)
     s = _settings(settings, t_max)

@@ -1,0 +1,307 @@
+"""Walking on rough terrain: step counting when every step is taken on a slope of its own.
+
+**Model.** Step ``k = 0, 1, ...`` of an orbit is taken on a slope ``gamma_k`` (rad) drawn
+independently from the normal distribution of mean ``gamma`` and standard deviation ``sigma``,
+truncated to ``(0, 0.1)`` by redrawing (a draw outside is discarded and the next one taken). The
+post-impact state is carried unchanged from one slope to the next: ``x_{k+1} = S(x_k; gamma_k)``,
+``S(.; g)`` the stride map of :func:`walker.stride` at slope ``g``, ``x = (theta1, theta1')`` on T(H)
+(rad, rad per unit time sqrt(l/g)). A fall of any cause (``walker.FALL_CAUSES``) ends the walk.
+``sigma = 0`` is the deterministic map exactly: no draw is made and every step uses ``gamma``.
+
+**Random numbers** are counter-based, so that a start's slopes depend on nothing but
+``(seed, i, k)`` -- not on threads, tiles, chunking or the order the points are computed in:
+
+- the generator is Philox4x64-10 (Salmon et al. 2011), the variant ``numpy.random.Philox`` implements
+  (``numpy.random`` has no Philox4x32; the tests compare this one with numpy's raw output bit for bit);
+  key ``(seed, 0)``; the draw for start ``i`` (its stream index), step ``k`` and redraw attempt ``a`` is
+  the block of counter ``(i, k, a, 0)`` (the fourth word is reserved for other streams);
+- from the block's first two 64-bit words ``w0, w1``: uniforms ``u1 = (floor(w0 / 2^11) + 1) 2^-53``
+  in ``(0, 1]`` and ``u2 = floor(w1 / 2^11) 2^-53`` in ``[0, 1)``; the normal is Box-Muller's
+  ``z = sqrt(-2 ln u1) cos(2 pi u2)`` (exact in distribution for exact uniforms; 53-bit uniforms cut
+  the tails at ``|z| <= 8.57``); ``gamma_k = gamma + sigma z``, kept if in ``(0, 0.1)``, else attempt
+  ``a + 1``. After ``MAX_ATTEMPTS`` rejected draws (an attempt is accepted with probability above 0.039 for
+  the ``sigma <= 1`` allowed, so this has probability below e^-40000) the step uses ``gamma``.
+
+A start's stream index ``i`` is its flat (C-order) index in the broadcast input plus
+``index_offset``, or the caller's ``start_index``: a pipeline that computes a grid tile by tile gives
+each tile the grid indices of its points and gets the same result as one call on the whole grid.
+Results are bit-identical between runs, thread counts and tilings on one machine; across machines
+they can differ where ``log``/``cos`` of the platform's libm round differently.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .integrate import FALL_NONE, WS_COLS, WS_ROWS
+from .stride import _check_gamma, _check_n_max, _check_points, _settings, _stride_one
+
+__all__ = [
+    "MAX_ATTEMPTS",
+    "philox4x64",
+    "slope_draw",
+    "noisy_slopes",
+    "noisy_count_steps",
+    "noisy_count_steps_serial",
+]
+
+MAX_ATTEMPTS = 1 << 20
+_SIGMA_MAX = 1.0
+
+_M0 = np.uint64(0xD2E7470EE14C6C93)
+_M1 = np.uint64(0xCA5A826395121157)
+_W0 = np.uint64(0x9E3779B97F4A7C15)
+_W1 = np.uint64(0xBB67AE8584CAA73B)
+_LO32 = np.uint64(0xFFFFFFFF)
+_U32 = np.uint64(32)
+_U11 = np.uint64(11)
+_ONE = np.uint64(1)
+_ZERO = np.uint64(0)
+_TWO_M53 = 1.0 / 9007199254740992.0
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _mulhilo(a, b):
+    # 64 x 64 -> 128-bit product from 32-bit halves (numba has no 128-bit integers).
+    a0 = a & _LO32
+    a1 = a >> _U32
+    b0 = b & _LO32
+    b1 = b >> _U32
+    p00 = a0 * b0
+    p01 = a0 * b1
+    p10 = a1 * b0
+    p11 = a1 * b1
+    mid = (p00 >> _U32) + (p10 & _LO32) + p01
+    hi = p11 + (p10 >> _U32) + (mid >> _U32)
+    return hi, a * b
+
+
+@njit(cache=True, nogil=True)
+def philox4x64(c0, c1, c2, c3, k0, k1):
+    """Philox4x64-10 of the counter ``(c0, c1, c2, c3)`` under the key ``(k0, k1)`` (all uint64):
+    returns the block's four uint64 words. ``numpy.random.Philox(counter=c, key=k)`` returns the
+    block of counter ``c + 1`` first (it increments before it encrypts)."""
+    for r in range(10):
+        if r > 0:
+            k0 = k0 + _W0
+            k1 = k1 + _W1
+        hi0, lo0 = _mulhilo(_M0, c0)
+        hi1, lo1 = _mulhilo(_M1, c2)
+        c0, c1, c2, c3 = hi1 ^ c1 ^ k0, lo1, hi0 ^ c3 ^ k1, lo0
+    return c0, c1, c2, c3
+
+
+@njit(cache=True, nogil=True)
+def slope_draw(gamma, sigma, key, index, step):
+    """The slope (rad) of step ``step`` of the start with stream index ``index`` under seed ``key``
+    (see the module docstring): exactly ``gamma`` when ``sigma == 0``."""
+    if sigma == 0.0:
+        return gamma
+    i = np.uint64(index)
+    k = np.uint64(step)
+    k0 = np.uint64(key)
+    for a in range(MAX_ATTEMPTS):
+        w0, w1, _, _ = philox4x64(i, k, np.uint64(a), _ZERO, k0, _ZERO)
+        u1 = float((w0 >> _U11) + _ONE) * _TWO_M53
+        u2 = float(w1 >> _U11) * _TWO_M53
+        g = gamma + sigma * (math.sqrt(-2.0 * math.log(u1)) * math.cos(_TWO_PI * u2))
+        if 0.0 < g < 0.1:
+            return g
+    return gamma
+
+
+@njit(cache=True, nogil=True)
+def _noisy_one(th, dth, gamma, sigma, key, index, n_max, order, tol, h_max, t_max, dt_scan, ws):
+    steps = 0
+    cause = FALL_NONE
+    while steps < n_max:
+        g = slope_draw(gamma, sigma, key, index, steps)
+        a, b, t, f = _stride_one(th, dth, g, order, tol, h_max, t_max, dt_scan, ws)
+        if f != FALL_NONE:
+            cause = f
+            break
+        th = a
+        dth = b
+        steps += 1
+    return steps, th, dth, cause
+
+
+@njit(cache=True, nogil=True)
+def _noisy_serial(
+    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f
+):
+    ws = np.zeros((WS_ROWS, WS_COLS))
+    for i in range(th.size):
+        s, a, b, f = _noisy_one(
+            th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
+        )
+        o_s[i] = s
+        o_th[i] = a
+        o_dth[i] = b
+        o_f[i] = f
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def _noisy_parallel(
+    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks
+):
+    n = th.size
+    for blk in prange(nblocks):
+        ws = np.zeros((WS_ROWS, WS_COLS))
+        for i in range(blk, n, nblocks):
+            s, a, b, f = _noisy_one(
+                th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
+            )
+            o_s[i] = s
+            o_th[i] = a
+            o_dth[i] = b
+            o_f[i] = f
+
+
+def _check_sigma(sigma):
+    if isinstance(sigma, (bool, np.bool_)) or not isinstance(sigma, (int, float, np.integer, np.floating)):
+        raise ValueError(f"sigma must be a real number in [0, {_SIGMA_MAX:g}], got {sigma!r}")
+    s = float(sigma)
+    if not (math.isfinite(s) and 0.0 <= s <= _SIGMA_MAX):
+        raise ValueError(f"sigma must be finite and in [0, {_SIGMA_MAX:g}], got {sigma!r}")
+    return s
+
+
+def _check_seed(seed):
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
+    return np.uint64(int(seed))
+
+
+def _stream_index(shape, index_offset, start_index):
+    """Flat array (uint64) of the stream index of every start of the broadcast ``shape``."""
+    size = math.prod(shape)
+    if start_index is not None:
+        if index_offset != 0:
+            raise ValueError("give either index_offset or start_index, not both")
+        arr = np.asarray(start_index)
+        if arr.dtype.kind not in "iu":
+            raise ValueError(f"start_index must be integers, got dtype {arr.dtype}")
+        try:
+            arr = np.broadcast_to(arr, shape)
+        except ValueError:
+            raise ValueError(f"start_index of shape {arr.shape} does not broadcast to {shape}") from None
+        if arr.size and int(arr.min()) < 0:
+            raise ValueError("start_index must be >= 0")
+        return np.ascontiguousarray(arr, dtype=np.uint64).ravel()
+    if isinstance(index_offset, (bool, np.bool_)) or not isinstance(index_offset, (int, np.integer)):
+        raise ValueError(f"index_offset must be an integer >= 0, got {index_offset!r}")
+    if not 0 <= int(index_offset) <= 2**64 - 1 - size:
+        raise ValueError(f"index_offset must be an integer in [0, 2^64 - size), got {index_offset!r}")
+    return np.arange(size, dtype=np.uint64) + np.uint64(int(index_offset))
+
+
+def noisy_count_steps(
+    theta1,
+    dtheta1,
+    gamma,
+    sigma,
+    n_max,
+    seed=0,
+    settings=None,
+    *,
+    parallel=True,
+    index_offset=0,
+    start_index=None,
+    t_max=None,
+):
+    """Steps taken from each point of T(H) before falling on rough terrain, capped at ``n_max``.
+
+    **Model** (the module docstring has the details): step ``k`` is taken on a slope drawn from
+    N(``gamma``, ``sigma``^2) truncated to (0, 0.1) by redrawing, independently per step and per
+    start; the post-impact state is carried unchanged, ``x_{k+1} = S(x_k; gamma_k)``; any fall ends
+    the walk. ``sigma = 0`` gives exactly ``walker.count_steps(..., capture=None)``, bit for bit.
+
+    **Arguments**: ``theta1``, ``dtheta1``: post-impact stance angle (rad) and rate (rad per unit
+    time sqrt(l/g)), broadcast together; ``gamma``: mean slope (rad, in (0, 0.1)); ``sigma``:
+    standard deviation of the slope (rad, in [0, 1]); ``n_max``: cap (1..32767); ``seed``: integer in
+    [0, 2^64), the Philox key; ``settings``: ``walker.IntegratorSettings``; ``parallel``: numba threads
+    over points (``False`` inside dask threads: runs in the calling thread with the GIL released);
+    ``index_offset``: stream index of the first point (the others follow in C order), or
+    ``start_index``: integer array broadcast to the points' shape, each start's stream index (a
+    tile's grid indices). No early capture: capture regions belong to the deterministic map.
+
+    **Returns** ``(steps, theta1_end, dtheta1_end, fall)`` as :func:`walker.count_steps`: steps
+    taken (int16, 0..n_max), the last point of T(H) reached (where the failing step started, or the
+    point after ``n_max`` steps), the fall's cause code (int8, 0 = still walking). Raises
+    ``ValueError`` (one line) for invalid arguments.
+    """
+    return _noisy(
+        theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max
+    )
+
+
+def noisy_count_steps_serial(
+    theta1,
+    dtheta1,
+    gamma,
+    sigma,
+    n_max,
+    seed=0,
+    settings=None,
+    *,
+    index_offset=0,
+    start_index=None,
+    t_max=None,
+):
+    """:func:`noisy_count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
+    return _noisy(
+        theta1, dtheta1, gamma, sigma, n_max, seed, settings, False, index_offset, start_index, t_max
+    )
+
+
+def _noisy(theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max):
+    gamma = _check_gamma(gamma)
+    sigma = _check_sigma(sigma)
+    n_max = _check_n_max(n_max)
+    key = _check_seed(seed)
+    a, b = _check_points(theta1, dtheta1)
+    s = _settings(settings, t_max)
+    shape = a.shape
+    idx = _stream_index(shape, index_offset, start_index)
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    o_s = np.empty(fa.size, dtype=np.int16)
+    o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
+    o_f = np.empty(fa.size, dtype=np.int8)
+    args = (fa, fb, idx, gamma, sigma, key, n_max, *s.args(), o_s, o_th, o_dth, o_f)
+    if parallel:
+        import numba
+
+        _noisy_parallel(*args, max(1, min(fa.size, 64 * numba.get_num_threads())))
+    else:
+        _noisy_serial(*args)
+    res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
+    if shape == ():
+        return int(res[0]), float(res[1]), float(res[2]), int(res[3])
+    return res
+
+
+@njit(cache=True, nogil=True)
+def _slopes(gamma, sigma, key, idx, out):
+    for i in range(idx.size):
+        for k in range(out.shape[1]):
+            out[i, k] = slope_draw(gamma, sigma, key, idx[i], k)
+
+
+def noisy_slopes(gamma, sigma, n_steps, seed=0, index=0):
+    """The slopes (rad) the starts with stream index ``index`` (integer or integer array) walk on:
+    shape ``np.shape(index) + (n_steps,)``, entry ``k`` the slope of step ``k`` (the same draws as
+    :func:`noisy_count_steps`, whether or not the walker gets that far)."""
+    gamma = _check_gamma(gamma)
+    sigma = _check_sigma(sigma)
+    key = _check_seed(seed)
+    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+        raise ValueError(f"n_steps must be an integer >= 0, got {n_steps!r}")
+    idx = _stream_index(np.shape(index), 0, index)
+    out = np.empty((idx.size, int(n_steps)))
+    _slopes(gamma, sigma, key, idx, out)
+    return out.reshape(np.shape(index) + (int(n_steps),))
