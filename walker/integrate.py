@@ -8,13 +8,16 @@ the whole step as a polynomial (about 7 steps a stride at the default tolerance)
 convergence of the solution is about pi/2 everywhere (the separatrix solution ``4 atan(e^t) - pi``
 has its poles at ``t = +-i pi/2``), even near the saddle, so steps stay large during slow passages.
 
-Event location works on that polynomial (the integrator's own interpolant): the heelstrike function
-``g = 2 theta1 - theta2`` and its derivative are scanned on sub-intervals no longer than ``dt_scan``;
-a sign change of ``g'`` inside a sub-interval triggers a search for the extremum, so a grazing
-contact (``g`` rising just above zero and falling back within a few hundredths) is never stepped
-over. Where a bound on ``|g'|`` over the step shows that ``g`` cannot change sign for longer than
-``dt_scan``, the scan skips ahead by that much (no contact can be missed there). Roots are refined
-with a safeguarded Newton iteration to machine precision.
+Event location works on that polynomial (the integrator's own interpolant): :mod:`walker.events`
+scans the heelstrike function ``g = 2 theta1 - theta2`` and its derivative on sub-intervals no longer
+than ``dt_scan``; a sign change of ``g'`` inside a sub-interval triggers a search for the extremum, so
+a grazing contact (``g`` rising just above zero and falling back within a few hundredths) is never
+stepped over. Where a bound on ``|g'|`` over the step shows that ``g`` cannot change sign for longer
+than ``dt_scan``, the scan skips ahead by that much (no contact can be missed there). Roots are
+refined with a safeguarded Newton iteration to machine precision.
+
+This is the single-point kernel (``stride``, ``heelstrike``, ``orbit`` and everything built on them);
+:mod:`walker.lanes` advances several points in lockstep with the same arithmetic per point.
 
 Coordinates inside the kernel: ``x = theta1 - gamma`` (so the saddle is at ``x = 0``), ``v = theta1'``,
 ``y = theta2``, ``w = theta2'``.
@@ -27,6 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .events import EV_HEEL, EV_HIP, _dpoly, _poly, _poly2, locate_heelstrike
 from .model import section_state
 
 __all__ = [
@@ -47,6 +51,7 @@ __all__ = [
     "WS_COLS",
     "WS_ROWS",
     "taylor_coefficients",
+    "step_size",
     "flow_step",
     "falls_backward",
     "integrate_step",
@@ -94,33 +99,6 @@ WS_COLS = MAX_ORDER + 2
 def new_workspace():
     """Scratch array for :func:`integrate_step` (one per thread)."""
     return np.zeros((WS_ROWS, WS_COLS))
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _poly(c, n, tau):
-    acc = c[n]
-    for k in range(n - 1, -1, -1):
-        acc = acc * tau + c[k]
-    return acc
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _poly2(c, n, tau):
-    # Value and derivative in one Horner pass.
-    p = c[n]
-    dp = 0.0
-    for k in range(n - 1, -1, -1):
-        dp = dp * tau + p
-        p = p * tau + c[k]
-    return p, dp
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _dpoly(c, n, tau):
-    acc = n * c[n]
-    for k in range(n - 1, 0, -1):
-        acc = acc * tau + k * c[k]
-    return acc
 
 
 @njit(cache=True, nogil=True, fastmath=_FM, inline="always")
@@ -194,13 +172,13 @@ def taylor_coefficients(x, v, y, w, order, ws):
         W[k + 1] = (k + 2) * Y[k + 2]
 
 
-@njit(cache=True, nogil=True)
-def _step_size(ws, order, tol, h_max):
-    # Jorba & Zou (2005): the last two terms of the velocity series bound the local truncation error.
-    X = ws[_X]
-    Y = ws[_Y]
-    a1 = order * max(abs(X[order]), abs(Y[order]))
-    a2 = (order + 1) * max(abs(X[order + 1]), abs(Y[order + 1]))
+@njit(cache=True, nogil=True, inline="always")
+def step_size(x_n, y_n, x_n1, y_n1, order, tol, h_max):
+    """Step size (time units) from the last two Taylor coefficients of ``theta1 - gamma`` and
+    ``theta2`` (``x_n, y_n`` of degree ``order``, ``x_n1, y_n1`` of degree ``order + 1``): Jorba & Zou
+    (2005), the last two terms of the velocity series bound the local truncation error."""
+    a1 = order * max(abs(x_n), abs(y_n))
+    a2 = (order + 1) * max(abs(x_n1), abs(y_n1))
     h = h_max
     # h^(order-1) a1 <= tol and h^order a2 <= tol; check the first against the second's h before
     # paying for a second power (both bound the same truncation error, the first is rarely binding).
@@ -220,62 +198,6 @@ def flow_step(x, v, y, w, order, h, ws):
     Y = ws[_Y]
     n = order + 1
     return _poly(X, n, h), _dpoly(X, n, h), _poly(Y, n, h), _dpoly(Y, n, h)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _d2poly(c, n, tau):
-    acc = n * (n - 1) * c[n]
-    for k in range(n - 1, 1, -1):
-        acc = acc * tau + k * (k - 1) * c[k]
-    return acc
-
-
-@njit(cache=True, nogil=True)
-def _refine_root(c, n, lo, hi, flo):
-    """Root of the polynomial ``c`` in ``[lo, hi]`` (``c(lo) = flo`` and ``c(hi)`` differ in sign):
-    Newton from the secant estimate, kept inside the bracket, bisection when it leaves it."""
-    fhi = _poly(c, n, hi)
-    t = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-    for _ in range(50):
-        f, df = _poly2(c, n, t)
-        if f == 0.0:
-            return t
-        if (f > 0.0) == (flo > 0.0):
-            lo = t
-            flo = f
-        else:
-            hi = t
-        tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
-        if not (lo <= tn <= hi):
-            tn = 0.5 * (lo + hi)
-        if abs(tn - t) <= 2e-16 * max(1.0, abs(t)):
-            return tn
-        t = tn
-    return t
-
-
-@njit(cache=True, nogil=True)
-def _extremum(c, n, lo, hi, dlo):
-    """Zero of the derivative of the polynomial ``c`` in ``[lo, hi]`` (``c'(lo) = dlo`` and
-    ``c'(hi)`` differ in sign), by safeguarded Newton on ``c'``."""
-    t = 0.5 * (lo + hi)
-    for _ in range(50):
-        d = _dpoly(c, n, t)
-        if d == 0.0:
-            return t
-        if (d > 0.0) == (dlo > 0.0):
-            lo = t
-            dlo = d
-        else:
-            hi = t
-        d2 = _d2poly(c, n, t)
-        tn = t - d / d2 if d2 != 0.0 else 0.5 * (lo + hi)
-        if not (lo <= tn <= hi):
-            tn = 0.5 * (lo + hi)
-        if abs(tn - t) <= 1e-15 * max(1.0, abs(t)):
-            return tn
-        t = tn
-    return t
 
 
 @njit(cache=True, nogil=True)
@@ -311,13 +233,12 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
     X = ws[_X]
     Y = ws[_Y]
     G = ws[_G]
-    half_pi = 0.5 * math.pi
     touched = False
     t = 0.0
     n = order + 1  # degree of the position polynomials
     while True:
         taylor_coefficients(x, v, y, w, order, ws)
-        h = _step_size(ws, order, tol, h_max)
+        h = step_size(X[order], Y[order], X[order + 1], Y[order + 1], order, tol, h_max)
         last = False
         if t + h >= t_max:
             h = t_max - t
@@ -325,84 +246,24 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
         x_end, v_end = _poly2(X, n, h)
         th_end = x_end + gamma
         if th_end < 0.0:
-            # theta1 decreases monotonically once it is below gamma with theta1' < 0, so the
-            # admissible part of the step is [a, b]: from theta1 = 0 (or the step start) onwards.
-            th_start = x + gamma
-            a = 0.0
-            X[0] += gamma
-            if th_start >= 0.0:
-                a = _refine_root(X, n, 0.0, h, th_start)
-            b = h
-            hip = th_end <= -half_pi
-            if hip:
-                X[0] += half_pi
-                b = _refine_root(X, n, a, h, th_start + half_pi)
-                X[0] -= half_pi
-            X[0] -= gamma
-            for k in range(n + 1):
-                G[k] = 2.0 * X[k] - Y[k]
-            G[0] += 2.0 * gamma
-            # |g'| <= slope on [0, h], and |g| is known to about g_err: no sign change of g can lie
-            # within (|g(ta)| - g_err) / slope of a node ta, so such stretches need no nodes.
-            slope = 0.0
-            g_err = abs(G[0])
-            hk = 1.0
-            for k in range(1, n + 1):
-                slope += k * abs(G[k]) * hk
-                hk *= h
-                g_err += abs(G[k]) * hk
-            g_err *= 8e-16
-            ta = a
-            ga, dga = _poly2(G, n, ta)
-            root = -1.0
-            while ta < b:
-                skip = (abs(ga) - g_err) / slope if slope > 0.0 else b - ta
-                if skip > dt_scan:
-                    if ta + skip >= b:
-                        break
-                    ta += skip
-                    ga, dga = _poly2(G, n, ta)
-                    continue
-                # Near a sign change: sub-intervals of at most dt_scan, each checked for a sign change
-                # of g and, where g' changes sign inside, for an extremum (a graze).
-                tb = min(ta + dt_scan, b)
-                gb, dgb = _poly2(G, n, tb)
-                if ga > 0.0 and gb <= 0.0:
-                    root = _refine_root(G, n, ta, tb, ga)
-                    break
-                if ga <= 0.0 and gb > 0.0:
-                    touched = True
-                elif dga * dgb < 0.0:
-                    te = _extremum(G, n, ta, tb, dga)
-                    ge = _poly(G, n, te)
-                    if ga > 0.0 and ge <= 0.0:
-                        root = _refine_root(G, n, ta, te, ga)
-                        break
-                    if ga <= 0.0 and ge > 0.0:
-                        touched = True
-                        root = _refine_root(G, n, te, tb, ge)
-                        break
-                ta = tb
-                ga = gb
-                dga = dgb
-            if root >= 0.0:
-                th1m = _poly(X, n, root) + gamma
+            ev, tau, touched = locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched)
+            if ev == EV_HEEL:
                 return (
-                    th1m,
-                    _dpoly(X, n, root),
-                    _poly(Y, n, root),
-                    _dpoly(Y, n, root),
-                    t + root,
+                    _poly(X, n, tau) + gamma,
+                    _dpoly(X, n, tau),
+                    _poly(Y, n, tau),
+                    _dpoly(Y, n, tau),
+                    t + tau,
                     FALL_NONE,
                 )
-            if hip:
+            if ev == EV_HIP:
                 cause = FALL_CONTACT_AWAY if touched else FALL_HIP_GROUND
                 return (
-                    _poly(X, n, b) + gamma,
-                    _dpoly(X, n, b),
-                    _poly(Y, n, b),
-                    _dpoly(Y, n, b),
-                    t + b,
+                    _poly(X, n, tau) + gamma,
+                    _dpoly(X, n, tau),
+                    _poly(Y, n, tau),
+                    _dpoly(Y, n, tau),
+                    t + tau,
                     cause,
                 )
         x, v = x_end, v_end

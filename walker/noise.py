@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit, prange
 
 from .integrate import FALL_NONE, WS_COLS, WS_ROWS
+from .philox import MAX_ATTEMPTS, philox4x64, slope_draw
 from .stride import _check_gamma, _check_n_max, _check_points, _settings, _stride_one
 
 __all__ = [
@@ -48,70 +49,7 @@ __all__ = [
     "noisy_count_steps_serial",
 ]
 
-MAX_ATTEMPTS = 1 << 20
 _SIGMA_MAX = 1.0
-
-_M0 = np.uint64(0xD2E7470EE14C6C93)
-_M1 = np.uint64(0xCA5A826395121157)
-_W0 = np.uint64(0x9E3779B97F4A7C15)
-_W1 = np.uint64(0xBB67AE8584CAA73B)
-_LO32 = np.uint64(0xFFFFFFFF)
-_U32 = np.uint64(32)
-_U11 = np.uint64(11)
-_ONE = np.uint64(1)
-_ZERO = np.uint64(0)
-_TWO_M53 = 1.0 / 9007199254740992.0
-_TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _mulhilo(a, b):
-    # 64 x 64 -> 128-bit product from 32-bit halves (numba has no 128-bit integers).
-    a0 = a & _LO32
-    a1 = a >> _U32
-    b0 = b & _LO32
-    b1 = b >> _U32
-    p00 = a0 * b0
-    p01 = a0 * b1
-    p10 = a1 * b0
-    p11 = a1 * b1
-    mid = (p00 >> _U32) + (p10 & _LO32) + p01
-    hi = p11 + (p10 >> _U32) + (mid >> _U32)
-    return hi, a * b
-
-
-@njit(cache=True, nogil=True)
-def philox4x64(c0, c1, c2, c3, k0, k1):
-    """Philox4x64-10 of the counter ``(c0, c1, c2, c3)`` under the key ``(k0, k1)`` (all uint64):
-    returns the block's four uint64 words. ``numpy.random.Philox(counter=c, key=k)`` returns the
-    block of counter ``c + 1`` first (it increments before it encrypts)."""
-    for r in range(10):
-        if r > 0:
-            k0 = k0 + _W0
-            k1 = k1 + _W1
-        hi0, lo0 = _mulhilo(_M0, c0)
-        hi1, lo1 = _mulhilo(_M1, c2)
-        c0, c1, c2, c3 = hi1 ^ c1 ^ k0, lo1, hi0 ^ c3 ^ k1, lo0
-    return c0, c1, c2, c3
-
-
-@njit(cache=True, nogil=True)
-def slope_draw(gamma, sigma, key, index, step):
-    """The slope (rad) of step ``step`` of the start with stream index ``index`` under seed ``key``
-    (see the module docstring): exactly ``gamma`` when ``sigma == 0``."""
-    if sigma == 0.0:
-        return gamma
-    i = np.uint64(index)
-    k = np.uint64(step)
-    k0 = np.uint64(key)
-    for a in range(MAX_ATTEMPTS):
-        w0, w1, _, _ = philox4x64(i, k, np.uint64(a), _ZERO, k0, _ZERO)
-        u1 = float((w0 >> _U11) + _ONE) * _TWO_M53
-        u2 = float(w1 >> _U11) * _TWO_M53
-        g = gamma + sigma * (math.sqrt(-2.0 * math.log(u1)) * math.cos(_TWO_PI * u2))
-        if 0.0 < g < 0.1:
-            return g
-    return gamma
 
 
 @njit(cache=True, nogil=True)

@@ -27,6 +27,7 @@ from .integrate import (
     WS_ROWS,
     integrate_step,
 )
+from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
 from .model import jump
 
 __all__ = [
@@ -261,9 +262,15 @@ def _capture_args(capture, n_max):
     return capture_index(capture[0], capture[1], bool(periodic), n_max)
 
 
-def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None):
+_KERNELS = ("lanes", "scalar")
+_NO_INDEX = np.zeros(0, dtype=np.uint64)
+
+
+def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None, kernel="lanes"):
     gamma = _check_gamma(gamma)
     n_max = _check_n_max(n_max)
+    if kernel not in _KERNELS:
+        raise ValueError(f"kernel must be one of {_KERNELS}, got {kernel!r}")
     cap = _capture_args(capture, n_max)
     a, b = _check_points(theta1, dtheta1)
     s = _settings(settings, t_max)
@@ -272,20 +279,31 @@ def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=Non
     o_s = np.empty(fa.size, dtype=np.int16)
     o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
     o_f = np.empty(fa.size, dtype=np.int8)
-    if parallel:
+    out = (o_s, o_th, o_dth, o_f)
+    if kernel == "lanes":
+        args = (fa, fb, _NO_INDEX, gamma, 0.0, np.uint64(0), n_max, *s.args(), cap, *out)
+        if parallel:
+            import numba
+
+            count_lanes_parallel(*args, parallel_blocks(fa.size, numba.get_num_threads()))
+        else:
+            count_lanes(args[0], args[1], args[2], 0, 1, *args[3:])
+    elif parallel:
         import numba
 
         nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _count_parallel(fa, fb, gamma, int(n_max), *s.args(), cap, o_s, o_th, o_dth, o_f, nblocks)
+        _count_parallel(fa, fb, gamma, n_max, *s.args(), cap, *out, nblocks)
     else:
-        _count_serial(fa, fb, gamma, int(n_max), *s.args(), cap, o_s, o_th, o_dth, o_f)
+        _count_serial(fa, fb, gamma, n_max, *s.args(), cap, *out)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])
     return res
 
 
-def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True, capture=None):
+def count_steps(
+    theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True, capture=None, kernel="lanes"
+):
     """Steps taken from each point of T(H) before falling, capped at ``n_max``.
 
     **Arguments** as :func:`stride`; ``n_max``: cap (1..32767); ``parallel``: numba threads over
@@ -308,13 +326,19 @@ def count_steps(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, par
     walking (a measured approximation, not exact: :mod:`walker.capture`). A
     :class:`walker.capture.CaptureIndex` (``walker.capture_index``) may be passed instead of the
     tuple, to build the lookup once for many calls.
+
+    ``kernel``: ``"lanes"`` (default) advances ``walker.lanes.LANES`` points in lockstep
+    (:mod:`walker.lanes`); ``"scalar"`` runs the single-point kernel, point after point. Both give
+    the same results bit for bit; the choice is there for benchmarks and cross-checks.
     """
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture)
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture, kernel)
 
 
-def count_steps_serial(theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, capture=None):
+def count_steps_serial(
+    theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, capture=None, kernel="lanes"
+):
     """:func:`count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False, capture)
+    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False, capture, kernel)
 
 
 @njit(cache=True, nogil=True)

@@ -1,0 +1,191 @@
+"""Heelstrike location on one integrator step: the scan of the step's polynomial and its root finders.
+
+The integrator (:mod:`walker.integrate`, and the lane engine of :mod:`walker.lanes`) hands over the
+step's position polynomials of ``x = theta1 - gamma`` and ``theta2``; the heelstrike function
+``g = 2 theta1 - theta2`` is a polynomial of the same degree. :func:`locate_heelstrike` finds the first
+admissible heelstrike (``g`` crossing zero downwards with ``theta1 < 0``) on the step, or the hip
+reaching the ground (``theta1 = -pi/2``) before it; ``docs/NUMERICS.md`` ("Heelstrike location") has
+the method and why no contact is stepped over.
+
+Everything here is scalar code compiled without fast-math flags: the single-point kernel and the lane
+engine call the same functions and get the same roots, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = ["EV_NONE", "EV_HEEL", "EV_HIP", "locate_heelstrike"]
+
+# What locate_heelstrike found on the step.
+EV_NONE = 0  # nothing: the step is taken whole
+EV_HEEL = 1  # an admissible heelstrike
+EV_HIP = 2  # the hip reached the ground first
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _poly(c, n, tau):
+    acc = c[n]
+    for k in range(n - 1, -1, -1):
+        acc = acc * tau + c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _poly2(c, n, tau):
+    # Value and derivative in one Horner pass.
+    p = c[n]
+    dp = 0.0
+    for k in range(n - 1, -1, -1):
+        dp = dp * tau + p
+        p = p * tau + c[k]
+    return p, dp
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _dpoly(c, n, tau):
+    acc = n * c[n]
+    for k in range(n - 1, 0, -1):
+        acc = acc * tau + k * c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _d2poly(c, n, tau):
+    acc = n * (n - 1) * c[n]
+    for k in range(n - 1, 1, -1):
+        acc = acc * tau + k * (k - 1) * c[k]
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _refine_root(c, n, lo, hi, flo):
+    """Root of the polynomial ``c`` in ``[lo, hi]`` (``c(lo) = flo`` and ``c(hi)`` differ in sign):
+    Newton from the secant estimate, kept inside the bracket, bisection when it leaves it."""
+    fhi = _poly(c, n, hi)
+    t = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+    for _ in range(50):
+        f, df = _poly2(c, n, t)
+        if f == 0.0:
+            return t
+        if (f > 0.0) == (flo > 0.0):
+            lo = t
+            flo = f
+        else:
+            hi = t
+        tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
+        if not (lo <= tn <= hi):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 2e-16 * max(1.0, abs(t)):
+            return tn
+        t = tn
+    return t
+
+
+@njit(cache=True, nogil=True)
+def _extremum(c, n, lo, hi, dlo):
+    """Zero of the derivative of the polynomial ``c`` in ``[lo, hi]`` (``c'(lo) = dlo`` and
+    ``c'(hi)`` differ in sign), by safeguarded Newton on ``c'``."""
+    t = 0.5 * (lo + hi)
+    for _ in range(50):
+        d = _dpoly(c, n, t)
+        if d == 0.0:
+            return t
+        if (d > 0.0) == (dlo > 0.0):
+            lo = t
+            dlo = d
+        else:
+            hi = t
+        d2 = _d2poly(c, n, t)
+        tn = t - d / d2 if d2 != 0.0 else 0.5 * (lo + hi)
+        if not (lo <= tn <= hi):
+            tn = 0.5 * (lo + hi)
+        if abs(tn - t) <= 1e-15 * max(1.0, abs(t)):
+            return tn
+        t = tn
+    return t
+
+
+@njit(cache=True, nogil=True, inline="always")
+def locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched):
+    """The first admissible heelstrike on a step of length ``h`` that ends below ``theta1 = 0``.
+
+    ``X``, ``Y``: the step's position polynomials (degree ``n``, in the time since the step's start)
+    of ``theta1 - gamma`` and ``theta2``; ``x``: ``theta1 - gamma`` at the step's start; ``th_end``:
+    ``theta1`` at its end (< 0); ``G``: scratch for the polynomial of ``g = 2 theta1 - theta2``;
+    ``touched``: whether the swing foot has touched the slope moving away earlier in this stride.
+    ``X[0]`` is shifted and shifted back in place (which can change its last bit, as the single-point
+    kernel always did: the callers evaluate ``X`` after this call).
+
+    Returns ``(event, tau, touched)``: ``EV_HEEL`` and the heelstrike's time ``tau`` in ``[0, h]``;
+    ``EV_HIP`` and the time the hip reached the ground (no heelstrike before); ``EV_NONE`` (tau 0)
+    when the step holds neither; ``touched`` updated.
+    """
+    half_pi = 0.5 * math.pi
+    # theta1 decreases monotonically once it is below gamma with theta1' < 0, so the
+    # admissible part of the step is [a, b]: from theta1 = 0 (or the step start) onwards.
+    th_start = x + gamma
+    a = 0.0
+    X[0] += gamma
+    if th_start >= 0.0:
+        a = _refine_root(X, n, 0.0, h, th_start)
+    b = h
+    hip = th_end <= -half_pi
+    if hip:
+        X[0] += half_pi
+        b = _refine_root(X, n, a, h, th_start + half_pi)
+        X[0] -= half_pi
+    X[0] -= gamma
+    for k in range(n + 1):
+        G[k] = 2.0 * X[k] - Y[k]
+    G[0] += 2.0 * gamma
+    # |g'| <= slope on [0, h], and |g| is known to about g_err: no sign change of g can lie
+    # within (|g(ta)| - g_err) / slope of a node ta, so such stretches need no nodes.
+    slope = 0.0
+    g_err = abs(G[0])
+    hk = 1.0
+    for k in range(1, n + 1):
+        slope += k * abs(G[k]) * hk
+        hk *= h
+        g_err += abs(G[k]) * hk
+    g_err *= 8e-16
+    ta = a
+    ga, dga = _poly2(G, n, ta)
+    root = -1.0
+    while ta < b:
+        skip = (abs(ga) - g_err) / slope if slope > 0.0 else b - ta
+        if skip > dt_scan:
+            if ta + skip >= b:
+                break
+            ta += skip
+            ga, dga = _poly2(G, n, ta)
+            continue
+        # Near a sign change: sub-intervals of at most dt_scan, each checked for a sign change
+        # of g and, where g' changes sign inside, for an extremum (a graze).
+        tb = min(ta + dt_scan, b)
+        gb, dgb = _poly2(G, n, tb)
+        if ga > 0.0 and gb <= 0.0:
+            root = _refine_root(G, n, ta, tb, ga)
+            break
+        if ga <= 0.0 and gb > 0.0:
+            touched = True
+        elif dga * dgb < 0.0:
+            te = _extremum(G, n, ta, tb, dga)
+            ge = _poly(G, n, te)
+            if ga > 0.0 and ge <= 0.0:
+                root = _refine_root(G, n, ta, te, ga)
+                break
+            if ga <= 0.0 and ge > 0.0:
+                touched = True
+                root = _refine_root(G, n, te, tb, ge)
+                break
+        ta = tb
+        ga = gb
+        dga = dgb
+    if root >= 0.0:
+        return EV_HEEL, root, touched
+    if hip:
+        return EV_HIP, b, touched
+    return EV_NONE, 0.0, touched

@@ -1,0 +1,212 @@
+"""Vector building blocks of the lane engine: Taylor coefficients and Horner steps for ``LANES`` points.
+
+The single-point kernel (:mod:`walker.integrate`) spends most of a stride in the recurrences of the
+Taylor coefficients, short loops over the order run for one point at a time, and in Horner
+evaluations, chains of dependent multiply-adds. Here the same computations run for ``LANES`` points
+at once, with the lane as the innermost, unit-stride index of every array: each loop over lanes is a
+fixed-width vector loop LLVM turns into SIMD instructions, and the ``LANES`` independent chains hide
+each other's latency.
+
+Every lane performs the single-point kernel's floating-point operations in the same order (the two
+interleaved partial sums of the recurrences, fused multiply-adds of ``fastmath={"contract"}`` in the
+recurrences only, unfused Horner schemes), so the results are the same bit for bit. Accumulators
+live in stack arrays (:func:`_stack`): memory LLVM knows to alias nothing else, which is what lets it
+keep them in registers and vectorize the lane loops over arrays it cannot prove apart.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+from numba.np.numpy_support import carray
+
+from .integrate import _C, _CY, _FM, _S, _SY, _V, _W, _X, _Y, WS_COLS, WS_ROWS
+
+__all__ = ["LANES", "lane_taylor", "lane_advance", "aligned_workspace"]
+
+# 8 doubles: two AVX2 registers (one AVX-512) per lane vector. 4 leaves the latency of the
+# accumulating multiply-adds exposed, 16 runs out of vector registers (10 accumulators per lane).
+LANES = 8
+
+# Rows of the lane state (shape (_NROWS, LANES)).
+_LX, _LV, _LY, _LW, _LT, _LG, _LTH, _LDTH, _LH, _LXE, _LVE, _LYE, _LWE = range(13)
+_NROWS = 13
+
+_TAYLOR_STACK = 20 * LANES
+_HORNER_STACK = 4 * LANES
+
+
+@intrinsic
+def _stack(typingctx, n):
+    """Pointer to ``n`` float64 on the stack of the calling function (``n`` a compile-time constant)."""
+    if not isinstance(n, types.IntegerLiteral):
+        return None
+    size = n.literal_value
+
+    def codegen(context, builder, signature, args):
+        ty = context.get_value_type(types.float64)
+        return cgutils.alloca_once(builder, ty, size=ir.Constant(ir.IntType(64), size))
+
+    return types.CPointer(types.float64)(n), codegen
+
+
+@njit(cache=True, nogil=True, fastmath=_FM)
+def lane_taylor(lw, ls, order):
+    """:func:`walker.integrate.taylor_coefficients` for every lane at once: from the states in rows
+    ``_LX, _LV, _LY, _LW`` of ``ls`` (``theta1 - gamma``, ``theta1'``, ``theta2``, ``theta2'`` per lane)
+    fill ``lw[_X]``, ``lw[_Y]`` (shape (WS_COLS, LANES)) with the Taylor coefficients to degree
+    ``order + 1``, bit for bit those of the single-point function."""
+    st = carray(_stack(_TAYLOR_STACK), (20, LANES))  # 0-9: partial sums, 10: r0, 11: sin y0, 12-19: results
+    X = lw[_X]
+    Y = lw[_Y]
+    S = lw[_S]
+    C = lw[_C]
+    SY = lw[_SY]
+    CY = lw[_CY]
+    V = lw[_V]
+    W = lw[_W]
+    for l in range(LANES):
+        x = ls[_LX, l]
+        v = ls[_LV, l]
+        y = ls[_LY, l]
+        w = ls[_LW, l]
+        X[0, l] = x
+        X[1, l] = v
+        Y[0, l] = y
+        Y[1, l] = w
+        V[0, l] = v
+        W[0, l] = w
+        S[0, l] = math.sin(x)
+        C[0, l] = math.cos(x)
+        SY[0, l] = math.sin(y)
+        CY[0, l] = math.cos(y)
+    for l in range(LANES):
+        v = ls[_LV, l]
+        r0 = v * v - C[0, l]
+        st[10, l] = r0
+        st[11, l] = SY[0, l]
+        X[2, l] = 0.5 * S[0, l]
+        Y[2, l] = 0.5 * (S[0, l] + r0 * SY[0, l])
+        V[1, l] = 2.0 * X[2, l]
+        W[1, l] = 2.0 * Y[2, l]
+    for k in range(1, order):
+        for l in range(LANES):
+            C[k, l] = 0.0
+        for m in range(10):
+            for l in range(LANES):
+                st[m, l] = 0.0
+        # The single-point kernel's two interleaved partial sums (terms j and j + 1), per lane.
+        j = 1
+        for _ in range(k // 2):
+            for l in range(LANES):
+                jx = V[j - 1, l]
+                jy = W[j - 1, l]
+                syj = SY[k - j, l]
+                st[0, l] += jx * C[k - j, l]
+                st[1, l] += jx * S[k - j, l]
+                st[2, l] += jy * CY[k - j, l]
+                st[3, l] += jy * syj
+                st[4, l] += C[j, l] * syj
+                jx = V[j, l]
+                jy = W[j, l]
+                syj = SY[k - j - 1, l]
+                st[5, l] += jx * C[k - j - 1, l]
+                st[6, l] += jx * S[k - j - 1, l]
+                st[7, l] += jy * CY[k - j - 1, l]
+                st[8, l] += jy * syj
+                st[9, l] += C[j + 1, l] * syj
+            j += 2
+        if j <= k:
+            for l in range(LANES):
+                jx = V[j - 1, l]
+                jy = W[j - 1, l]
+                syj = SY[k - j, l]
+                st[0, l] += jx * C[k - j, l]
+                st[1, l] += jx * S[k - j, l]
+                st[2, l] += jy * CY[k - j, l]
+                st[3, l] += jy * syj
+                st[4, l] += C[j, l] * syj
+        inv = 1.0 / ((k + 1) * (k + 2))
+        kk = k + 2
+        for l in range(LANES):
+            sk = (st[0, l] + st[5, l]) / k
+            ck = -(st[1, l] + st[6, l]) / k
+            syk = (st[2, l] + st[7, l]) / k
+            q = st[10, l] * syk - 3.0 * ((st[4, l] + st[9, l]) + ck * st[11, l])
+            xk = sk * inv
+            yk = (sk + q) * inv
+            st[12, l] = sk
+            st[13, l] = ck
+            st[14, l] = syk
+            st[15, l] = -(st[3, l] + st[8, l]) / k
+            st[16, l] = xk
+            st[17, l] = yk
+            st[18, l] = kk * xk
+            st[19, l] = kk * yk
+        # Stored row by row from the stack: one store stream per loop, which vectorizes without
+        # LLVM having to prove that the rows of lw do not overlap.
+        for l in range(LANES):
+            S[k, l] = st[12, l]
+        for l in range(LANES):
+            C[k, l] = st[13, l]
+        for l in range(LANES):
+            SY[k, l] = st[14, l]
+        for l in range(LANES):
+            CY[k, l] = st[15, l]
+        for l in range(LANES):
+            X[k + 2, l] = st[16, l]
+        for l in range(LANES):
+            Y[k + 2, l] = st[17, l]
+        for l in range(LANES):
+            V[k + 1, l] = st[18, l]
+        for l in range(LANES):
+            W[k + 1, l] = st[19, l]
+
+
+@njit(cache=True, nogil=True)
+def lane_advance(lw, ls, n):
+    """The state at the end of each lane's step: ``walker.events._poly2`` of the degree-``n``
+    polynomials ``lw[_X]``, ``lw[_Y]`` at the lane's step size ``ls[_LH]`` (time units), written to rows
+    ``_LXE, _LVE`` (``theta1 - gamma`` and ``theta1'``) and ``_LYE, _LWE`` (``theta2``, ``theta2'``)
+    of ``ls``; unfused multiply-adds, bit for bit the single-point kernel's values."""
+    acc = carray(_stack(_HORNER_STACK), (4, LANES))
+    X = lw[_X]
+    Y = lw[_Y]
+    for l in range(LANES):
+        acc[0, l] = X[n, l]
+        acc[1, l] = 0.0
+        acc[2, l] = Y[n, l]
+        acc[3, l] = 0.0
+    for k in range(n - 1, -1, -1):
+        for l in range(LANES):
+            tau = ls[_LH, l]
+            p = acc[0, l]
+            acc[1, l] = acc[1, l] * tau + p
+            acc[0, l] = p * tau + X[k, l]
+            q = acc[2, l]
+            acc[3, l] = acc[3, l] * tau + q
+            acc[2, l] = q * tau + Y[k, l]
+    for l in range(LANES):
+        ls[_LXE, l] = acc[0, l]
+    for l in range(LANES):
+        ls[_LVE, l] = acc[1, l]
+    for l in range(LANES):
+        ls[_LYE, l] = acc[2, l]
+    for l in range(LANES):
+        ls[_LWE, l] = acc[3, l]
+
+
+@njit(cache=True, nogil=True)
+def aligned_workspace():
+    """Zeroed lane workspace, shape (WS_ROWS, WS_COLS, LANES), starting on a 64-byte boundary."""
+    # Rows of LANES doubles start on 64-byte boundaries: vector loads that straddle cache lines
+    # made the recurrences about 10 % slower.
+    size = WS_ROWS * WS_COLS * LANES
+    buf = np.zeros(size + 8)
+    off = ((64 - buf.ctypes.data % 64) % 64) // 8
+    return buf[off : off + size].reshape((WS_ROWS, WS_COLS, LANES))
