@@ -154,6 +154,21 @@ def test_same_seed_same_result_whatever_threads_tiles_and_order():
     assert np.any(one[0] != walker.count_steps(th, dth, GAMMA, 40)[0])  # and so does the noise
 
 
+@pytest.mark.parametrize("sigma", [0.0005, 0.003])
+def test_lanes_equal_the_scalar_kernel_under_noise(sigma):
+    """Under noise (a slope per lane that changes every stride) the lane engine, serial and
+    parallel, returns the single-point kernel's results bit for bit."""
+    th, dth = window_sample(3000, 6)
+    want = walker.noisy_count_steps_serial(th, dth, GAMMA, sigma, 50, seed=8, kernel="scalar")
+    for got in (
+        walker.noisy_count_steps_serial(th, dth, GAMMA, sigma, 50, seed=8),
+        walker.noisy_count_steps(th, dth, GAMMA, sigma, 50, seed=8),
+    ):
+        for x, y in zip(got, want, strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert len(np.unique(want[0])) > 5
+
+
 def test_noise_shortens_walks_in_the_basin():
     """Points that walk 40 steps at sigma = 0 near the stable gait: with sigma = 0.001 (a tenth of
     the slope) some of them fall, and the end states of those that still walk are finite and on T(H)."""
@@ -206,6 +221,7 @@ def test_scalar_and_broadcast_shapes():
         {"start_index": np.arange(4)},
         {"index_offset": 2, "start_index": np.arange(3)},
         {"theta1": np.array([0.2, math.nan, 0.2])},
+        {"kernel": "gpu"},
     ],
 )
 def test_invalid_arguments_raise_one_line_value_errors(kw):
@@ -227,7 +243,8 @@ def test_invalid_arguments_raise_one_line_value_errors(kw):
 
 def test_kernels_release_the_gil():
     """The serial kernels run with the GIL released (nogil), so dask threads run them side by side."""
-    from walker import noise
+    from walker import lanes, noise
 
     assert noise._noisy_serial.targetoptions["nogil"]
     assert noise._noisy_parallel.targetoptions["nogil"]
+    assert lanes.count_lanes.targetoptions["nogil"] and lanes.count_lanes_parallel.targetoptions["nogil"]

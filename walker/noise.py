@@ -25,7 +25,9 @@ post-impact state is carried unchanged from one slope to the next: ``x_{k+1} = S
 A start's stream index ``i`` is its flat (C-order) index in the broadcast input plus
 ``index_offset``, or the caller's ``start_index``: a pipeline that computes a grid tile by tile gives
 each tile the grid indices of its points and gets the same result as one call on the whole grid.
-Results are bit-identical between runs, thread counts and tilings on one machine; across machines
+The kernel is the lane engine (:mod:`walker.lanes`: each lane's slope changes every stride, which
+costs nothing there) with the GIL released. Results are bit-identical between runs, thread counts
+and tilings on one machine; across machines
 they can differ where ``log``/``cos`` of the platform's libm round differently.
 """
 
@@ -36,7 +38,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .capture import NO_CAPTURE
 from .integrate import FALL_NONE, WS_COLS, WS_ROWS
+from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
 from .philox import MAX_ATTEMPTS, philox4x64, slope_draw
 from .stride import _check_gamma, _check_n_max, _check_points, _settings, _stride_one
 
@@ -151,6 +155,7 @@ def noisy_count_steps(
     index_offset=0,
     start_index=None,
     t_max=None,
+    kernel="lanes",
 ):
     """Steps taken from each point of T(H) before falling on rough terrain, capped at ``n_max``.
 
@@ -167,6 +172,8 @@ def noisy_count_steps(
     ``index_offset``: stream index of the first point (the others follow in C order), or
     ``start_index``: integer array broadcast to the points' shape, each start's stream index (a
     tile's grid indices). No early capture: capture regions belong to the deterministic map.
+    ``kernel``: ``"lanes"`` (default, :mod:`walker.lanes`) or ``"scalar"`` (one point at a time):
+    the same results bit for bit, as for :func:`walker.count_steps`.
 
     **Returns** ``(steps, theta1_end, dtheta1_end, fall)`` as :func:`walker.count_steps`: steps
     taken (int16, 0..n_max), the last point of T(H) reached (where the failing step started, or the
@@ -174,7 +181,18 @@ def noisy_count_steps(
     ``ValueError`` (one line) for invalid arguments.
     """
     return _noisy(
-        theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max
+        theta1,
+        dtheta1,
+        gamma,
+        sigma,
+        n_max,
+        seed,
+        settings,
+        parallel,
+        index_offset,
+        start_index,
+        t_max,
+        kernel,
     )
 
 
@@ -190,18 +208,23 @@ def noisy_count_steps_serial(
     index_offset=0,
     start_index=None,
     t_max=None,
+    kernel="lanes",
 ):
     """:func:`noisy_count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
     return _noisy(
-        theta1, dtheta1, gamma, sigma, n_max, seed, settings, False, index_offset, start_index, t_max
+        theta1, dtheta1, gamma, sigma, n_max, seed, settings, False, index_offset, start_index, t_max, kernel
     )
 
 
-def _noisy(theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max):
+def _noisy(
+    theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max, kernel
+):
     gamma = _check_gamma(gamma)
     sigma = _check_sigma(sigma)
     n_max = _check_n_max(n_max)
     key = _check_seed(seed)
+    if kernel not in ("lanes", "scalar"):
+        raise ValueError(f"kernel must be 'lanes' or 'scalar', got {kernel!r}")
     a, b = _check_points(theta1, dtheta1)
     s = _settings(settings, t_max)
     shape = a.shape
@@ -210,13 +233,22 @@ def _noisy(theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index
     o_s = np.empty(fa.size, dtype=np.int16)
     o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
     o_f = np.empty(fa.size, dtype=np.int8)
-    args = (fa, fb, idx, gamma, sigma, key, n_max, *s.args(), o_s, o_th, o_dth, o_f)
-    if parallel:
+    out = (o_s, o_th, o_dth, o_f)
+    if kernel == "lanes":
+        args = (fa, fb, idx, gamma, sigma, key, n_max, *s.args(), NO_CAPTURE, *out)
+        if parallel:
+            import numba
+
+            count_lanes_parallel(*args, parallel_blocks(fa.size, numba.get_num_threads()))
+        else:
+            count_lanes(fa, fb, idx, 0, 1, *args[3:])
+    elif parallel:
         import numba
 
-        _noisy_parallel(*args, max(1, min(fa.size, 64 * numba.get_num_threads())))
+        nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
+        _noisy_parallel(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out, nblocks)
     else:
-        _noisy_serial(*args)
+        _noisy_serial(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])
