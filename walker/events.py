@@ -17,12 +17,27 @@ import math
 
 from numba import njit
 
-__all__ = ["EV_NONE", "EV_HEEL", "EV_HIP", "locate_heelstrike"]
+__all__ = [
+    "EV_NONE",
+    "EV_HEEL",
+    "EV_HIP",
+    "NEWTON_MAX",
+    "secant_start",
+    "newton_update",
+    "refine_from",
+    "event_begin",
+    "event_prepare",
+    "event_scan",
+    "event_outcome",
+    "locate_heelstrike",
+]
 
 # What locate_heelstrike found on the step.
 EV_NONE = 0  # nothing: the step is taken whole
 EV_HEEL = 1  # an admissible heelstrike
 EV_HIP = 2  # the hip reached the ground first
+
+NEWTON_MAX = 50  # iterations of the root refinement (it converges in a handful)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -60,28 +75,47 @@ def _d2poly(c, n, tau):
     return acc
 
 
+@njit(cache=True, nogil=True, inline="always")
+def secant_start(lo, hi, flo, fhi):
+    """First iterate of :func:`_refine_root`: the secant through ``(lo, flo)`` and ``(hi, fhi)``."""
+    return lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def newton_update(t, f, df, lo, hi, flo):
+    """One step of :func:`_refine_root` from ``t`` with ``f, df`` the polynomial and its derivative
+    there: returns ``(done, t_next, lo, hi, flo)`` (``done``: ``t_next`` is the root)."""
+    if f == 0.0:
+        return True, t, lo, hi, flo
+    if (f > 0.0) == (flo > 0.0):
+        lo = t
+        flo = f
+    else:
+        hi = t
+    tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
+    if not (lo <= tn <= hi):
+        tn = 0.5 * (lo + hi)
+    return abs(tn - t) <= 2e-16 * max(1.0, abs(t)), tn, lo, hi, flo
+
+
+@njit(cache=True, nogil=True)
+def refine_from(c, n, lo, hi, flo, fhi):
+    """Root of the polynomial ``c`` (degree ``n``) in ``[lo, hi]``, where it takes the values ``flo``
+    and ``fhi`` of opposite signs: Newton from the secant estimate, kept inside the bracket, bisection
+    when it leaves it, to machine precision (at most 50 iterations)."""
+    t = secant_start(lo, hi, flo, fhi)
+    for _ in range(NEWTON_MAX):
+        f, df = _poly2(c, n, t)
+        done, t, lo, hi, flo = newton_update(t, f, df, lo, hi, flo)
+        if done:
+            return t
+    return t
+
+
 @njit(cache=True, nogil=True)
 def _refine_root(c, n, lo, hi, flo):
-    """Root of the polynomial ``c`` in ``[lo, hi]`` (``c(lo) = flo`` and ``c(hi)`` differ in sign):
-    Newton from the secant estimate, kept inside the bracket, bisection when it leaves it."""
-    fhi = _poly(c, n, hi)
-    t = lo - flo * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-    for _ in range(50):
-        f, df = _poly2(c, n, t)
-        if f == 0.0:
-            return t
-        if (f > 0.0) == (flo > 0.0):
-            lo = t
-            flo = f
-        else:
-            hi = t
-        tn = t - f / df if df != 0.0 else 0.5 * (lo + hi)
-        if not (lo <= tn <= hi):
-            tn = 0.5 * (lo + hi)
-        if abs(tn - t) <= 2e-16 * max(1.0, abs(t)):
-            return tn
-        t = tn
-    return t
+    """:func:`refine_from` with the value at ``hi`` evaluated here."""
+    return refine_from(c, n, lo, hi, flo, _poly(c, n, hi))
 
 
 @njit(cache=True, nogil=True)
@@ -109,28 +143,21 @@ def _extremum(c, n, lo, hi, dlo):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched):
-    """The first admissible heelstrike on a step of length ``h`` that ends below ``theta1 = 0``.
-
-    ``X``, ``Y``: the step's position polynomials (degree ``n``, in the time since the step's start)
-    of ``theta1 - gamma`` and ``theta2``; ``x``: ``theta1 - gamma`` at the step's start; ``th_end``:
-    ``theta1`` at its end (< 0); ``G``: scratch for the polynomial of ``g = 2 theta1 - theta2``;
-    ``touched``: whether the swing foot has touched the slope moving away earlier in this stride.
-    ``X[0]`` is shifted and shifted back in place (which can change its last bit, as the single-point
-    kernel always did: the callers evaluate ``X`` after this call).
-
-    Returns ``(event, tau, touched)``: ``EV_HEEL`` and the heelstrike's time ``tau`` in ``[0, h]``;
-    ``EV_HIP`` and the time the hip reached the ground (no heelstrike before); ``EV_NONE`` (tau 0)
-    when the step holds neither; ``touched`` updated.
-    """
-    half_pi = 0.5 * math.pi
-    # theta1 decreases monotonically once it is below gamma with theta1' < 0, so the
-    # admissible part of the step is [a, b]: from theta1 = 0 (or the step start) onwards.
-    th_start = x + gamma
-    a = 0.0
+def event_begin(X, x, gamma):
+    """First phase of :func:`locate_heelstrike`: shifts ``X[0]`` by ``gamma`` (``X`` becomes the
+    polynomial of ``theta1``) and returns ``theta1`` at the step's start. Where that is ``>= 0`` the
+    admissible part of the step starts at the root of ``X`` in ``[0, h]``, else at 0."""
     X[0] += gamma
-    if th_start >= 0.0:
-        a = _refine_root(X, n, 0.0, h, th_start)
+    return x + gamma
+
+
+@njit(cache=True, nogil=True, inline="always")
+def event_prepare(X, Y, G, n, h, a, th_start, th_end, gamma):
+    """Second phase: the time ``b`` the hip reaches the ground (``h`` if it does not on this step),
+    ``X`` shifted back, ``G`` the polynomial of ``g = 2 theta1 - theta2``. Returns
+    ``(hip, b, slope, g_err)``: whether the hip reaches the ground, ``b``, a bound on ``|g'|`` over
+    the step and one on the rounding error of ``g``."""
+    half_pi = 0.5 * math.pi
     b = h
     hip = th_end <= -half_pi
     if hip:
@@ -151,9 +178,16 @@ def locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched):
         hk *= h
         g_err += abs(G[k]) * hk
     g_err *= 8e-16
+    return hip, b, slope, g_err
+
+
+@njit(cache=True, nogil=True, inline="always")
+def event_scan(G, n, a, b, dt_scan, slope, g_err, touched):
+    """Third phase: scan ``g`` on ``[a, b]`` for its first downward zero (a graze included).
+    Returns ``(found, lo, hi, flo, fhi, touched)``: the bracket of that zero and ``g`` at its ends
+    (exactly the values :func:`_refine_root` would compute), or ``found = False``."""
     ta = a
     ga, dga = _poly2(G, n, ta)
-    root = -1.0
     while ta < b:
         skip = (abs(ga) - g_err) / slope if slope > 0.0 else b - ta
         if skip > dt_scan:
@@ -167,25 +201,53 @@ def locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched):
         tb = min(ta + dt_scan, b)
         gb, dgb = _poly2(G, n, tb)
         if ga > 0.0 and gb <= 0.0:
-            root = _refine_root(G, n, ta, tb, ga)
-            break
+            return True, ta, tb, ga, gb, touched
         if ga <= 0.0 and gb > 0.0:
             touched = True
         elif dga * dgb < 0.0:
             te = _extremum(G, n, ta, tb, dga)
             ge = _poly(G, n, te)
             if ga > 0.0 and ge <= 0.0:
-                root = _refine_root(G, n, ta, te, ga)
-                break
+                return True, ta, te, ga, ge, touched
             if ga <= 0.0 and ge > 0.0:
-                touched = True
-                root = _refine_root(G, n, te, tb, ge)
-                break
+                return True, te, tb, ge, gb, True
         ta = tb
         ga = gb
         dga = dgb
+    return False, 0.0, 0.0, 0.0, 0.0, touched
+
+
+@njit(cache=True, nogil=True, inline="always")
+def event_outcome(root, hip, b):
+    """Last phase: ``(event, tau)`` from the refined root (negative: none) and the hip's time."""
     if root >= 0.0:
-        return EV_HEEL, root, touched
+        return EV_HEEL, root
     if hip:
-        return EV_HIP, b, touched
-    return EV_NONE, 0.0, touched
+        return EV_HIP, b
+    return EV_NONE, 0.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def locate_heelstrike(X, Y, G, n, h, x, gamma, th_end, dt_scan, touched):
+    """The first admissible heelstrike on a step of length ``h`` that ends below ``theta1 = 0``.
+
+    ``X``, ``Y``: the step's position polynomials (degree ``n``, in the time since the step's start)
+    of ``theta1 - gamma`` and ``theta2``; ``x``: ``theta1 - gamma`` at the step's start; ``th_end``:
+    ``theta1`` at its end (< 0); ``G``: scratch for the polynomial of ``g = 2 theta1 - theta2``;
+    ``touched``: whether the swing foot has touched the slope moving away earlier in this stride.
+    ``X[0]`` is shifted and shifted back in place (which can change its last bit, as the single-point
+    kernel always did: the callers evaluate ``X`` after this call).
+
+    Returns ``(event, tau, touched)``: ``EV_HEEL`` and the heelstrike's time ``tau`` in ``[0, h]``;
+    ``EV_HIP`` and the time the hip reached the ground (no heelstrike before); ``EV_NONE`` (tau 0)
+    when the step holds neither; ``touched`` updated. The phases (``event_begin``, a root of ``X``,
+    ``event_prepare``, ``event_scan``, a root of ``G``, ``event_outcome``) are separate functions so
+    that the lane engine can run the two root refinements of many points at once.
+    """
+    th_start = event_begin(X, x, gamma)
+    a = _refine_root(X, n, 0.0, h, th_start) if th_start >= 0.0 else 0.0
+    hip, b, slope, g_err = event_prepare(X, Y, G, n, h, a, th_start, th_end, gamma)
+    found, lo, hi, flo, fhi, touched = event_scan(G, n, a, b, dt_scan, slope, g_err, touched)
+    root = refine_from(G, n, lo, hi, flo, fhi) if found else -1.0
+    ev, tau = event_outcome(root, hip, b)
+    return ev, tau, touched

@@ -182,7 +182,28 @@ def lane_advance(lw, ls, n):
         acc[1, l] = 0.0
         acc[2, l] = Y[n, l]
         acc[3, l] = 0.0
-    for k in range(n - 1, -1, -1):
+    k = n - 1
+    while k >= 3:
+        # Four Horner steps per pass over the lanes: a loop body LLVM does not unroll over the lanes
+        # before its loop vectorizer sees it (with one step it unrolls it, and the unrolled code
+        # stays scalar).
+        for l in range(LANES):
+            tau = ls[_LH, l]
+            p = acc[0, l]
+            dp = acc[1, l]
+            q = acc[2, l]
+            dq = acc[3, l]
+            for i in range(4):
+                dp = dp * tau + p
+                p = p * tau + X[k - i, l]
+                dq = dq * tau + q
+                q = q * tau + Y[k - i, l]
+            acc[0, l] = p
+            acc[1, l] = dp
+            acc[2, l] = q
+            acc[3, l] = dq
+        k -= 4
+    while k >= 0:
         for l in range(LANES):
             tau = ls[_LH, l]
             p = acc[0, l]
@@ -191,6 +212,7 @@ def lane_advance(lw, ls, n):
             q = acc[2, l]
             acc[3, l] = acc[3, l] * tau + q
             acc[2, l] = q * tau + Y[k, l]
+        k -= 1
     for l in range(LANES):
         ls[_LXE, l] = acc[0, l]
     for l in range(LANES):
