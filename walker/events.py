@@ -68,6 +68,17 @@ def _dpoly(c, n, tau):
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _poly_dpoly(c, n, tau):
+    # _poly and _dpoly in one pass: the two Horner chains interleaved (each as in its own function)
+    p = c[n]
+    d = n * c[n]
+    for k in range(n - 1, 0, -1):
+        p = p * tau + c[k]
+        d = d * tau + k * c[k]
+    return p * tau + c[0], d
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _d2poly(c, n, tau):
     acc = n * (n - 1) * c[n]
     for k in range(n - 1, 1, -1):

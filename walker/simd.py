@@ -25,9 +25,18 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.numpy_support import carray
 
+from .events import NEWTON_MAX, secant_start
 from .integrate import _C, _CY, _FM, _S, _SY, _V, _W, _X, _Y, WS_COLS, WS_ROWS
 
-__all__ = ["LANES", "lane_taylor", "lane_advance", "aligned_workspace"]
+__all__ = [
+    "LANES",
+    "POOL_ROWS",
+    "lane_taylor",
+    "lane_advance",
+    "lane_refine",
+    "lane_value",
+    "aligned_workspace",
+]
 
 # 8 doubles: two AVX2 registers (one AVX-512) per lane vector. 4 leaves the latency of the
 # accumulating multiply-adds exposed, 16 runs out of vector registers (10 accumulators per lane).
@@ -39,6 +48,11 @@ _NROWS = 13
 
 _TAYLOR_STACK = 20 * LANES
 _HORNER_STACK = 4 * LANES
+_REFINE_STACK = 8 * LANES
+_POLY2_STACK = 2 * LANES
+# Rows of a pool of polynomials for lane_refine: the largest degree (MAX_ORDER + 1) rounded up to
+# whole blocks of 8 Horner steps; the rows above a polynomial's degree stay zero.
+POOL_ROWS = ((WS_COLS + 7) // 8) * 8
 
 
 @intrinsic
@@ -224,11 +238,101 @@ def lane_advance(lw, ls, n):
 
 
 @njit(cache=True, nogil=True)
-def aligned_workspace():
-    """Zeroed lane workspace, shape (WS_ROWS, WS_COLS, LANES), starting on a 64-byte boundary."""
-    # Rows of LANES doubles start on 64-byte boundaries: vector loads that straddle cache lines
-    # made the recurrences about 10 % slower.
-    size = WS_ROWS * WS_COLS * LANES
+def aligned_workspace(groups):
+    """Zeroed lane workspaces, shape (groups, WS_ROWS, WS_COLS, LANES), starting on a 64-byte
+    boundary (so does every row of LANES doubles)."""
+    # Vector loads that straddle cache lines made the recurrences about 10 % slower.
+    size = groups * WS_ROWS * WS_COLS * LANES
     buf = np.zeros(size + 8)
     off = ((64 - buf.ctypes.data % 64) % 64) // 8
-    return buf[off : off + size].reshape((WS_ROWS, WS_COLS, LANES))
+    return buf[off : off + size].reshape((groups, WS_ROWS, WS_COLS, LANES))
+
+
+@njit(cache=True, nogil=True)
+def _lane_poly2(P, top, st):
+    # walker.events._poly2 of each lane's polynomial (a column of P) at st[0]: value to st[1],
+    # derivative to st[2]. The rows of P above the degree up to top (8 k - 1) are zero: leading zero
+    # coefficients leave Horner's scheme exactly as it is (0 * tau + 0 = 0), and whole blocks of 8
+    # steps keep the lane loop from being unrolled before LLVM's loop vectorizer sees it.
+    acc = carray(_stack(_POLY2_STACK), (2, LANES))
+    for l in range(LANES):
+        acc[0, l] = 0.0
+        acc[1, l] = 0.0
+    for k in range(top, 6, -8):
+        for l in range(LANES):
+            tau = st[0, l]
+            p = acc[0, l]
+            dp = acc[1, l]
+            for i in range(8):
+                dp = dp * tau + p
+                p = p * tau + P[k - i, l]
+            acc[0, l] = p
+            acc[1, l] = dp
+    for l in range(LANES):
+        st[1, l] = acc[0, l]
+    for l in range(LANES):
+        st[2, l] = acc[1, l]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def lane_refine(P, n, lo_in, hi_in, flo_in, fhi_in, m, out):
+    """:func:`walker.events.refine_from` for the first ``m`` lanes at once: the root of each lane's
+    polynomial (column ``l`` of ``P``, shape (POOL_ROWS, LANES), degree ``n``, zero above it) in
+    ``[lo_in[l], hi_in[l]]`` where it takes the values ``flo_in[l]``, ``fhi_in[l]``; written to
+    ``out[l]``, bit for bit the scalar function's result. The Newton iterations run in lockstep, each
+    lane frozen once it has converged (``newton_update``'s branches become selects here, so the
+    Newton quotient is computed whatever the derivative: ``error_model="numpy"`` lets a division by
+    zero give inf, which the select then discards, instead of raising)."""
+    st = carray(_stack(_REFINE_STACK), (8, LANES))  # t, f, f', lo, hi, flo, done
+    top = ((n + 8) // 8) * 8 - 1
+    for l in range(LANES):
+        st[0, l] = secant_start(lo_in[l], hi_in[l], flo_in[l], fhi_in[l])
+        st[3, l] = lo_in[l]
+        st[4, l] = hi_in[l]
+        st[5, l] = flo_in[l]
+        st[6, l] = 0.0 if l < m else 1.0
+    for _ in range(NEWTON_MAX):
+        left = 0.0
+        for l in range(LANES):
+            left += 1.0 - st[6, l]
+        if left == 0.0:
+            break
+        _lane_poly2(P, top, st)
+        for l in range(LANES):
+            t = st[0, l]
+            f = st[1, l]
+            df = st[2, l]
+            lo = st[3, l]
+            hi = st[4, l]
+            flo = st[5, l]
+            same = (f > 0.0) == (flo > 0.0)
+            lo2 = t if same else lo
+            flo2 = f if same else flo
+            hi2 = hi if same else t
+            mid = 0.5 * (lo2 + hi2)
+            q = t - f / df
+            tn = q if df != 0.0 else mid
+            tn = tn if (lo2 <= tn and tn <= hi2) else mid
+            at = abs(t)
+            conv = abs(tn - t) <= 2e-16 * (at if at > 1.0 else 1.0)  # max(1, |t|) as a select
+            zero = f == 0.0
+            keep = st[6, l] != 0.0
+            st[0, l] = t if (keep or zero) else tn
+            st[3, l] = lo if keep else lo2
+            st[4, l] = hi if keep else hi2
+            st[5, l] = flo if keep else flo2
+            st[6, l] = 1.0 if (keep or zero or conv) else 0.0
+    for l in range(LANES):
+        out[l] = st[0, l]
+
+
+@njit(cache=True, nogil=True)
+def lane_value(P, n, tau_in, out):
+    """``walker.events._poly`` of each lane's polynomial (column of ``P`` as in :func:`lane_refine`)
+    at ``tau_in[l]``, written to ``out[l]``."""
+    st = carray(_stack(_REFINE_STACK), (8, LANES))
+    for l in range(LANES):
+        st[0, l] = tau_in[l]
+    _lane_poly2(P, ((n + 8) // 8) * 8 - 1, st)
+    for l in range(LANES):
+        out[l] = st[1, l]
