@@ -198,7 +198,12 @@ def event_scan(G, n, a, b, dt_scan, slope, g_err, touched):
     Returns ``(found, lo, hi, flo, fhi, touched)``: the bracket of that zero and ``g`` at its ends
     (exactly the values :func:`_refine_root` would compute), or ``found = False``."""
     ta = a
-    ga, dga = _poly2(G, n, ta)
+    if ta == 0.0 and G[0] != 0.0 and G[1] != 0.0 and math.isfinite(slope) and math.isfinite(g_err):
+        # Horner's scheme at 0 returns the first two coefficients exactly when they are not zero
+        # (whose sign it could flip) and none is infinite (0 * inf): the value _poly2 would give.
+        ga, dga = G[0], G[1]
+    else:
+        ga, dga = _poly2(G, n, ta)
     while ta < b:
         skip = (abs(ga) - g_err) / slope if slope > 0.0 else b - ta
         if skip > dt_scan:
