@@ -11,6 +11,25 @@ count (and basin membership) differs. Usage::
     python benchmarks/accuracy.py [--n 256] [--n-max 200] [--gammas 0.011 0.016 0.019]
     python benchmarks/accuracy.py --n 1024 --gammas 0.0187 0.019 0.01903 --only-capture
     python benchmarks/accuracy.py --n 1024 --gammas 0.011 0.016 0.0178 --only-capture
+
+Two further modes compare whole grids point by point, with early capture as the pipeline's steps
+stage builds it (``--capture none``: the plain rule):
+
+- ``--kernels``: the lane engine (``kernel="lanes"``, the default) against the single-point kernel
+  (``kernel="scalar"``): how many points differ in ``steps``, ``fall``, ``in_basin`` and, bit for bit,
+  in the end states; and the two run times::
+
+    python benchmarks/accuracy.py --n 1024 --gammas 0.011 0.016 0.0178 0.019 --kernels
+
+- ``--counting ORDER:TOL ...``: cheaper integrator settings for step counting against
+  ``DEFAULT_SETTINGS``: differing points and the time relative to the default (the capture regions
+  are built with the default settings, as the attractor stage would)::
+
+    python benchmarks/accuracy.py --n 1024 --gammas 0.011 0.016 0.0178 0.019 \\
+        --counting 16:1e-12 14:1e-12 12:1e-10 [--reference]
+
+  (``--reference`` adds each setting's disagreement, the default's included, with the tight
+  integrator above.)
 """
 
 from __future__ import annotations
@@ -43,13 +62,125 @@ def _captured(th, dth, g, n_max, capture, base):
     return cap, (cap[0] != base[0]) | (cap[3] != base[3]), t_cap
 
 
+def pipeline_capture(g, n_max):
+    """The capture index the pipeline's steps stage builds at slope ``g`` with its default config
+    (attractor stage defaults; measured ellipses at a stable periodic orbit, balls of
+    ``steps.capture_sample_radius`` around the samples of another attractor), and its kind."""
+    from pipeline.config import AttractorConf, StepsConf
+
+    att = walker.attractor(
+        g,
+        AttractorConf.n_transient,
+        AttractorConf.n_samples,
+        AttractorConf.seed,
+        max_period=AttractorConf.max_period,
+    )
+    if att.fell:
+        return None, "none (attractor fell)"
+    if att.period > 0:
+        orb = att.orbit
+        if orb is None or not orb.stable:
+            return None, "none (unstable orbit)"
+        regions = walker.orbit_regions(g, orb.points, orb.points.shape[0])
+        return walker.capture_index(
+            orb.points, 0.0, True, n_max, regions=regions
+        ), f"ellipses, period {att.period}"
+    r = StepsConf.capture_sample_radius
+    return walker.capture_index(att.points, r, False, n_max), f"{att.points.shape[0]} samples, radius {r:g}"
+
+
+def _differ(a, b, n_max):
+    """Points where two count_steps results differ: steps, fall, in_basin, end states (bitwise)."""
+    end = [int(np.sum(x.view(np.uint64) != y.view(np.uint64))) for x, y in ((a[1], b[1]), (a[2], b[2]))]
+    return (
+        int(np.sum(a[0] != b[0])),
+        int(np.sum(a[3] != b[3])),
+        int(np.sum((a[0] == n_max) != (b[0] == n_max))),
+        *end,
+    )
+
+
+def _timed(fn, *args, **kw):
+    t0 = time.perf_counter()
+    res = fn(*args, **kw)
+    return res, time.perf_counter() - t0
+
+
+def compare_kernels(th, dth, gammas, n_max, capture):
+    print(f"lanes vs single-point kernel, {th.size} points, n_max={n_max}, capture={capture}", flush=True)
+    for g in gammas:
+        cap, kind = pipeline_capture(g, n_max) if capture == "pipeline" else (None, "none")
+        walker.count_steps(th[:64], dth[:64], g, n_max, capture=cap, kernel="scalar")  # compile outside
+        scalar, t_s = _timed(walker.count_steps, th, dth, g, n_max, capture=cap, kernel="scalar")
+        lanes, t_l = _timed(walker.count_steps, th, dth, g, n_max, capture=cap)
+        d = _differ(lanes, scalar, n_max)
+        print(
+            f"gamma={g} ({kind}): points differing in steps {d[0]}, fall {d[1]}, in_basin {d[2]}, "
+            f"theta1_end {d[3]}, dtheta1_end {d[4]} (bitwise); B fraction {np.mean(lanes[0] == n_max):.4f}; "
+            f"single-point {t_s:.1f} s, lanes {t_l:.1f} s ({t_s / t_l:.2f}x)",
+            flush=True,
+        )
+
+
+TIGHT = IntegratorSettings(order=30, tol=1e-20, h_max=0.5, dt_scan=0.01)
+
+
+def compare_counting(th, dth, gammas, n_max, capture, candidates, reference):
+    settings = []
+    for c in candidates:
+        order, tol = c.split(":")
+        settings.append(IntegratorSettings(order=int(order), tol=float(tol)))
+    print(
+        f"counting settings vs DEFAULT_SETTINGS (order {walker.DEFAULT_SETTINGS.order}, tol "
+        f"{walker.DEFAULT_SETTINGS.tol:g}), {th.size} points, n_max={n_max}, capture={capture}"
+        + (
+            ", and vs the tight reference (order 30, tol 1e-20, h_max 0.5, dt_scan 0.01)" if reference else ""
+        ),
+        flush=True,
+    )
+    for g in gammas:
+        cap, kind = pipeline_capture(g, n_max) if capture == "pipeline" else (None, "none")
+        base, t_b = _timed(walker.count_steps, th, dth, g, n_max, capture=cap)
+        ref = walker.count_steps(th, dth, g, n_max, capture=cap, settings=TIGHT) if reference else None
+        line = f"gamma={g} ({kind}): default {t_b:.1f} s, B fraction {np.mean(base[0] == n_max):.4f}"
+        if reference:
+            d = _differ(base, ref, n_max)
+            line += f"; default vs tight: differing steps {d[0]}, fall {d[1]}, in_basin {d[2]}"
+        print(line, flush=True)
+        for s in settings:
+            walker.count_steps(th[:64], dth[:64], g, n_max, capture=cap, settings=s)
+            res, t_s = _timed(walker.count_steps, th, dth, g, n_max, capture=cap, settings=s)
+            d = _differ(res, base, n_max)
+            line = (
+                f"  order {s.order:2d} tol {s.tol:.0e}: differing steps {d[0]}, fall {d[1]}, in_basin {d[2]}; "
+                f"time {t_s:.1f} s ({t_b / t_s:.2f}x the default's speed)"
+            )
+            if reference:
+                d = _differ(res, ref, n_max)
+                line += f"; vs tight: steps {d[0]}, fall {d[1]}, in_basin {d[2]}"
+            print(line, flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=256)
     ap.add_argument("--n-max", type=int, default=200)
     ap.add_argument("--gammas", type=float, nargs="+", default=[0.011, 0.016, 0.019])
     ap.add_argument("--only-capture", action="store_true", help="skip the integrator and t_max rows")
+    ap.add_argument("--kernels", action="store_true", help="lanes vs single-point kernel, point by point")
+    ap.add_argument("--counting", nargs="+", metavar="ORDER:TOL", help="counting settings vs the default")
+    ap.add_argument("--capture", choices=["pipeline", "none"], default="pipeline")
+    ap.add_argument(
+        "--reference", action="store_true", help="--counting: also compare with a tight reference"
+    )
     args = ap.parse_args()
+    if args.kernels or args.counting:
+        th, dth = grid(args.n)
+        if args.kernels:
+            compare_kernels(th, dth, args.gammas, args.n_max, args.capture)
+        if args.counting:
+            compare_counting(th, dth, args.gammas, args.n_max, args.capture, args.counting, args.reference)
+        return
     from pipeline.config import AttractorConf, StepsConf
 
     n_samples, r_samples = AttractorConf.n_samples, StepsConf.capture_sample_radius

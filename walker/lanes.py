@@ -1,23 +1,30 @@
-"""The lane engine: step counting with ``LANES`` points advanced in lockstep.
+"""The lane engine: step counting with ``SLOTS`` points in flight, advanced ``LANES`` at a time.
 
 :func:`count_lanes` counts steps for a queue of points the way ``walker.stride._count_one`` does for
-one, but with ``LANES`` points in flight: one call of :func:`walker.simd.lane_taylor` gives every
-lane its step's Taylor polynomials (vector code), :func:`walker.simd.lane_advance` evaluates them at
-each lane's step size (vector code), and what does not vectorize well stays scalar per lane: the
-step size (a power), event location (:func:`walker.events.locate_heelstrike`, on a copy of the lane's
-polynomials), the jump, capture and the bookkeeping of points. A lane whose point falls, is captured
-or reaches ``n_max`` writes its result and takes the next point of the queue; a lane whose point
-strikes the ground applies the jump and starts the next stride of the same point. So the lanes stay
-busy until the queue runs dry.
+one. It holds ``SLOTS = GROUPS * LANES`` points; each tick advances every one of them by one Taylor
+step:
+
+1. per group of ``LANES`` slots, vector code (:mod:`walker.simd`): the Taylor polynomials of the step
+   (``lane_taylor``), the step size per lane (scalar: a power), the state at the step's end
+   (``lane_advance``);
+2. for the slots whose step ends below ``theta1 = 0``, event location in the phases of
+   :func:`walker.events.locate_heelstrike`: scalar per slot (on a contiguous copy of its polynomials),
+   except the two Newton refinements (the start of the admissible part, the heelstrike), which run for
+   all slots of the tick together, ``LANES`` at a time (``simd.lane_refine``) -- at one event per
+   stride a group alone would rarely fill the lanes, hence several groups;
+3. per slot: the jump, capture and the bookkeeping of points. A slot whose point falls, is captured
+   or reaches ``n_max`` writes its result and takes the next point of the queue; a slot whose point
+   strikes the ground applies the jump and starts the next stride of the same point. So the slots
+   stay busy until the queue runs dry.
 
 **Same results, bit for bit.** Every lane performs the single-point kernel's floating-point
 operations in the same order, and the scalar parts call the very functions the single-point kernel
-calls (``step_size``, ``locate_heelstrike``, ``section_state``, ``falls_backward``, ``jump``,
-``captured``); this module is compiled without fast-math flags (``step_size`` and
-``locate_heelstrike`` are inlined, so they must stay so). :func:`count_lanes` thus returns exactly
-what the single-point driver returns; the tests and ``benchmarks/accuracy.py --kernels`` compare them
-bit for bit. One caveat: where numba uses Intel's SVML (``numba.config.USING_SVML``), LLVM may
-vectorize the lane loops over ``sin``/``cos`` with SVML's functions, whose last bit can differ.
+calls (``step_size``, the phases of ``locate_heelstrike``, ``section_state``, ``falls_backward``,
+``jump``, ``captured``); this module is compiled without fast-math flags (the inlined functions take
+the caller's flags, so that must stay so). :func:`count_lanes` thus returns exactly what the
+single-point driver returns; the tests and ``benchmarks/accuracy.py --kernels`` compare them bit for
+bit. One caveat: where numba uses Intel's SVML (``numba.config.USING_SVML``), LLVM may vectorize the
+lane loops over ``sin``/``cos`` with SVML's functions, whose last bit can differ.
 
 Each stride may have a slope of its own (``sigma > 0``: rough terrain, :mod:`walker.noise`): the
 coefficients depend on the slope only through ``x = theta1 - gamma``, and the jump not at all, so a

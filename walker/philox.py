@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 __all__ = ["MAX_ATTEMPTS", "philox4x64", "slope_draw"]
 
@@ -20,8 +22,6 @@ _M0 = np.uint64(0xD2E7470EE14C6C93)
 _M1 = np.uint64(0xCA5A826395121157)
 _W0 = np.uint64(0x9E3779B97F4A7C15)
 _W1 = np.uint64(0xBB67AE8584CAA73B)
-_LO32 = np.uint64(0xFFFFFFFF)
-_U32 = np.uint64(32)
 _U11 = np.uint64(11)
 _ONE = np.uint64(1)
 _ZERO = np.uint64(0)
@@ -29,20 +29,20 @@ _TWO_M53 = 1.0 / 9007199254740992.0
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _mulhilo(a, b):
-    # 64 x 64 -> 128-bit product from 32-bit halves (numba has no 128-bit integers).
-    a0 = a & _LO32
-    a1 = a >> _U32
-    b0 = b & _LO32
-    b1 = b >> _U32
-    p00 = a0 * b0
-    p01 = a0 * b1
-    p10 = a1 * b0
-    p11 = a1 * b1
-    mid = (p00 >> _U32) + (p10 & _LO32) + p01
-    hi = p11 + (p10 >> _U32) + (mid >> _U32)
-    return hi, a * b
+@intrinsic
+def _mulhilo(typingctx, a, b):
+    """High and low 64-bit words of the 128-bit product of two uint64 (one multiply instruction)."""
+    if not (isinstance(a, types.Integer) and isinstance(b, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        i128 = ir.IntType(128)
+        p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))
+        hi = builder.trunc(builder.lshr(p, ir.Constant(i128, 64)), ir.IntType(64))
+        lo = builder.trunc(p, ir.IntType(64))
+        return context.make_tuple(builder, signature.return_type, (hi, lo))
+
+    return types.UniTuple(types.uint64, 2)(types.uint64, types.uint64), codegen
 
 
 @njit(cache=True, nogil=True)
