@@ -63,6 +63,7 @@ from .orbits import (
     short_period_orbit,
 )
 from .stride import (
+    COUNTING_SETTINGS,
     DEFAULT_SETTINGS,
     IntegratorSettings,
     count_steps,
@@ -90,6 +91,7 @@ __all__ = [
     "FALL_NONE",
     "FALL_TIMEOUT",
     "DEFAULT_SETTINGS",
+    "COUNTING_SETTINGS",
     "IntegratorSettings",
     "capture_radius",
     "capture_index",

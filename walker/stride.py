@@ -33,6 +33,7 @@ from .model import jump
 __all__ = [
     "IntegratorSettings",
     "DEFAULT_SETTINGS",
+    "COUNTING_SETTINGS",
     "stride",
     "heelstrike",
     "count_steps",
@@ -76,6 +77,13 @@ class IntegratorSettings:
 
 
 DEFAULT_SETTINGS = IntegratorSettings()
+
+# The settings for step counting (count_steps over grids: the pipeline's steps stage), named apart
+# so that counting could be switched to a cheaper integrator without touching orbits and multipliers.
+# They are the defaults: on the 1024^2 rotated window at gamma 0.011, 0.016, 0.0178 and 0.019 (with
+# the pipeline's capture) every looser tolerance tried changed the counts of some points, where a
+# much tighter integrator sides with the default (docs/NUMERICS.md, "Settings for counting").
+COUNTING_SETTINGS = DEFAULT_SETTINGS
 
 
 def _settings(settings, t_max):
