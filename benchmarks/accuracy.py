@@ -101,9 +101,11 @@ def _differ(a, b, n_max):
 
 
 def _timed(fn, *args, **kw):
-    t0 = time.perf_counter()
+    # CPU time of the whole process (every numba thread): on a shared machine wall time mostly
+    # measures the other processes
+    t0 = time.process_time()
     res = fn(*args, **kw)
-    return res, time.perf_counter() - t0
+    return res, time.process_time() - t0
 
 
 def compare_kernels(th, dth, gammas, n_max, capture):
@@ -117,7 +119,7 @@ def compare_kernels(th, dth, gammas, n_max, capture):
         print(
             f"gamma={g} ({kind}): points differing in steps {d[0]}, fall {d[1]}, in_basin {d[2]}, "
             f"theta1_end {d[3]}, dtheta1_end {d[4]} (bitwise); B fraction {np.mean(lanes[0] == n_max):.4f}; "
-            f"single-point {t_s:.1f} s, lanes {t_l:.1f} s ({t_s / t_l:.2f}x)",
+            f"CPU time single-point {t_s:.1f} s, lanes {t_l:.1f} s ({t_s / t_l:.2f}x)",
             flush=True,
         )
 
@@ -142,7 +144,7 @@ def compare_counting(th, dth, gammas, n_max, capture, candidates, reference):
         cap, kind = pipeline_capture(g, n_max) if capture == "pipeline" else (None, "none")
         base, t_b = _timed(walker.count_steps, th, dth, g, n_max, capture=cap)
         ref = walker.count_steps(th, dth, g, n_max, capture=cap, settings=TIGHT) if reference else None
-        line = f"gamma={g} ({kind}): default {t_b:.1f} s, B fraction {np.mean(base[0] == n_max):.4f}"
+        line = f"gamma={g} ({kind}): default {t_b:.1f} s CPU, B fraction {np.mean(base[0] == n_max):.4f}"
         if reference:
             d = _differ(base, ref, n_max)
             line += f"; default vs tight: differing steps {d[0]}, fall {d[1]}, in_basin {d[2]}"
@@ -152,8 +154,8 @@ def compare_counting(th, dth, gammas, n_max, capture, candidates, reference):
             res, t_s = _timed(walker.count_steps, th, dth, g, n_max, capture=cap, settings=s)
             d = _differ(res, base, n_max)
             line = (
-                f"  order {s.order:2d} tol {s.tol:.0e}: differing steps {d[0]}, fall {d[1]}, in_basin {d[2]}; "
-                f"time {t_s:.1f} s ({t_b / t_s:.2f}x the default's speed)"
+                f"  order {s.order:2d} tol {s.tol:.0e}: differing steps {d[0]}, fall {d[1]}, "
+                f"in_basin {d[2]}; CPU time {t_s:.1f} s ({t_b / t_s:.2f}x the default's speed)"
             )
             if reference:
                 d = _differ(res, ref, n_max)

@@ -22,8 +22,9 @@ with the date, the machine and the command):
   same window sample, and on the basin points with a noise too small to change the strides taken:
   strides per second of each.
 
-Every ratio compares timings taken in the same run (the machine is shared: absolute times are
-noisy; ratios of interleaved best-of-N timings much less so).
+Every ratio compares timings taken in the same run, interleaved, best of N; one-thread timings are
+the thread's CPU time (``time.thread_time``), which a shared machine disturbs far less than wall
+time; the 1- vs 2-thread comparison needs wall time.
 """
 
 from __future__ import annotations
@@ -47,15 +48,6 @@ from walker import FALL_BACKWARD, FALL_CONTACT_AWAY, FALL_HIP_GROUND, FALL_INVAL
 
 GAMMA = 0.011
 T_MAX = 60.0
-
-
-def _best(fn, repeats):
-    best = math.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _rhs(t, s, gamma):
@@ -120,13 +112,15 @@ def _strides(steps, fall):
 
 
 def _interleaved(fns, repeats):
-    """Best time of each of ``fns`` (name -> callable), calling them in turn ``repeats`` times."""
+    """Best CPU time of the calling thread for each of ``fns`` (name -> callable: single-threaded
+    work), calling them in turn ``repeats`` times. CPU time, not wall time: on a shared machine the
+    time a process waits for a core is not the kernel's."""
     best = dict.fromkeys(fns, math.inf)
     for _ in range(repeats):
         for name, fn in fns.items():
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             fn()
-            best[name] = min(best[name], time.perf_counter() - t0)
+            best[name] = min(best[name], time.thread_time() - t0)
     return best
 
 
@@ -245,9 +239,9 @@ def main(argv=None):
     # scipy on a subset of the integrating points, scaled to strides per second.
     m = min(a.scipy_points, ti.size)
     sub = np.linspace(0, ti.size - 1, m).astype(int)
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     sp = np.array([scipy_stride(float(ti[i]), float(dti[i]), GAMMA, a.scipy_rtol) for i in sub])
-    t_sp = time.perf_counter() - t0
+    t_sp = time.thread_time() - t0
     rate_sp = m / t_sp
     k1, k2, kt, kf = walker.stride(ti[sub], dti[sub], GAMMA)
     sf = sp[:, 3].astype(int)
@@ -312,7 +306,8 @@ def main(argv=None):
             if name != "lanes":
                 rows.append((f"{label}: lanes / {name} speed", f"{v / us['lanes']:.2f}x"))
 
-    # The lane engine on 1 and 2 threads (alternating, so that load from other processes hits both alike).
+    # The lane engine on 1 and 2 threads (alternating, so that load from other processes hits both
+    # alike): wall time, which is what threads buy, so this ratio suffers most from a busy machine.
     nthreads = numba.get_num_threads()
     res = {}
     for _ in range(a.repeats):
@@ -385,9 +380,11 @@ def main(argv=None):
             "",
             f"- date: {datetime.date.today().isoformat()}",
             f"- machine: {platform.platform()}; {_cpu_model()}; {os.cpu_count()} cores; "
-            f"numba {numba.__version__}, numpy {np.__version__}",
+            f"numba {numba.__version__}, numpy {np.__version__}; load average at the end "
+            f"{', '.join(f'{x:.1f}' for x in os.getloadavg())} (a shared machine)",
             f"- command: `{cmd}`",
-            f"- gamma = {GAMMA}, n_max = {a.n_max}; best of {a.repeats} interleaved repeats (shared machine)",
+            f"- gamma = {GAMMA}, n_max = {a.n_max}; best of {a.repeats} interleaved repeats; one-thread "
+            "timings are the thread's CPU time, the thread scaling wall time",
             "",
             "| quantity | value |",
             "| --- | --- |",

@@ -149,7 +149,7 @@ def taylor_coefficients(x, v, y, w, order, ws):
     for k in range(1, order):
         C[k] = 0.0  # its term j = k of q is added below, once C[k] is known
         # Two interleaved partial sums per series: the loop is bound by the latency of the
-        # accumulating multiply-adds, not by their number (10 % faster than one sum here).
+        # accumulating multiply-adds, not by their number.
         a0 = (0.0, 0.0, 0.0, 0.0, 0.0)
         a1 = a0
         j = 1

@@ -82,7 +82,8 @@ from .simd import (
 __all__ = ["LANES", "GROUPS", "SLOTS", "count_lanes", "count_lanes_parallel", "parallel_blocks"]
 
 # Points in flight: GROUPS groups of LANES lanes. The vector code runs a group at a time; the root
-# refinements of a tick run for all slots together, so more slots fill lane_refine's lanes better.
+# refinements of a tick run for all slots together, so more slots fill lane_refine's lanes better
+# (2 groups leave them half empty; beyond 4 the gain is lost in the larger working set).
 GROUPS = 4
 SLOTS = GROUPS * LANES
 

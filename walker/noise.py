@@ -18,17 +18,18 @@ post-impact state is carried unchanged from one slope to the next: ``x_{k+1} = S
 - from the block's first two 64-bit words ``w0, w1``: uniforms ``u1 = (floor(w0 / 2^11) + 1) 2^-53``
   in ``(0, 1]`` and ``u2 = floor(w1 / 2^11) 2^-53`` in ``[0, 1)``; the normal is Box-Muller's
   ``z = sqrt(-2 ln u1) cos(2 pi u2)`` (exact in distribution for exact uniforms; 53-bit uniforms cut
-  the tails at ``|z| <= 8.57``); ``gamma_k = gamma + sigma z``, kept if in ``(0, 0.1)``, else attempt
-  ``a + 1``. After ``MAX_ATTEMPTS`` rejected draws (an attempt is accepted with probability above 0.039 for
-  the ``sigma <= 1`` allowed, so this has probability below e^-40000) the step uses ``gamma``.
+  the tails at ``|z| <= 8.57``); ``gamma_k = gamma + sigma z``, kept if in ``(0, 0.1)``, else
+  attempt ``a + 1``. After ``MAX_ATTEMPTS`` rejected draws the step uses ``gamma`` (an attempt is
+  accepted with probability above 0.039 for the ``sigma <= 1`` allowed: that has probability below
+  e^-40000).
 
 A start's stream index ``i`` is its flat (C-order) index in the broadcast input plus
 ``index_offset``, or the caller's ``start_index``: a pipeline that computes a grid tile by tile gives
 each tile the grid indices of its points and gets the same result as one call on the whole grid.
 The kernel is the lane engine (:mod:`walker.lanes`: each lane's slope changes every stride, which
 costs nothing there) with the GIL released. Results are bit-identical between runs, thread counts
-and tilings on one machine; across machines
-they can differ where ``log``/``cos`` of the platform's libm round differently.
+and tilings on one machine; across machines they can differ where ``log``/``cos`` of the
+platform's libm round differently.
 """
 
 from __future__ import annotations

@@ -241,7 +241,7 @@ def lane_advance(lw, ls, n):
 def aligned_workspace(groups):
     """Zeroed lane workspaces, shape (groups, WS_ROWS, WS_COLS, LANES), starting on a 64-byte
     boundary (so does every row of LANES doubles)."""
-    # Vector loads that straddle cache lines made the recurrences about 10 % slower.
+    # Vector loads that straddle cache lines slow the recurrences down.
     size = groups * WS_ROWS * WS_COLS * LANES
     buf = np.zeros(size + 8)
     off = ((64 - buf.ctypes.data % 64) % 64) // 8
