@@ -111,12 +111,17 @@ def lane_taylor(lw, ls, order):
     for k in range(1, order):
         for l in range(LANES):
             C[k, l] = 0.0
+            C[k + 1, l] = 0.0  # read by the phantom term below
         for m in range(10):
             for l in range(LANES):
                 st[m, l] = 0.0
-        # The single-point kernel's two interleaved partial sums (terms j and j + 1), per lane.
+        # The single-point kernel's two interleaved partial sums (terms j and j + 1), per lane. For
+        # odd k the last pass adds term k to the first sum, as the single-point kernel does after its
+        # loop, and a phantom term k + 1 to the second: its factors C[-1], S[-1], CY[-1], SY[-1] (the
+        # last rows, never written) and C[k + 1] are zero, so it adds an exact zero to a sum that
+        # starts at +0 and so is never -0 -- the same value, without a separate pass for term k.
         j = 1
-        for _ in range(k // 2):
+        for _ in range((k + 1) // 2):
             for l in range(LANES):
                 jx = V[j - 1, l]
                 jy = W[j - 1, l]
@@ -135,16 +140,6 @@ def lane_taylor(lw, ls, order):
                 st[8, l] += jy * syj
                 st[9, l] += C[j + 1, l] * syj
             j += 2
-        if j <= k:
-            for l in range(LANES):
-                jx = V[j - 1, l]
-                jy = W[j - 1, l]
-                syj = SY[k - j, l]
-                st[0, l] += jx * C[k - j, l]
-                st[1, l] += jx * S[k - j, l]
-                st[2, l] += jy * CY[k - j, l]
-                st[3, l] += jy * syj
-                st[4, l] += C[j, l] * syj
         inv = 1.0 / ((k + 1) * (k + 2))
         kk = k + 2
         for l in range(LANES):
