@@ -8,6 +8,8 @@ import numba
 import numpy as np
 import pytest
 from conftest import GAMMA, window_sample
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import stats
 
 import walker
@@ -248,3 +250,33 @@ def test_kernels_release_the_gil():
     assert noise._noisy_serial.targetoptions["nogil"]
     assert noise._noisy_parallel.targetoptions["nogil"]
     assert lanes.count_lanes.targetoptions["nogil"] and lanes.count_lanes_parallel.targetoptions["nogil"]
+
+
+_anyfloat = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, -0.0, 1e-300, 0.011, 0.1, 1.0, 2.0])
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.tuples(st.one_of(st.floats(-0.3, 1.2), _anyfloat), st.one_of(st.floats(-1.2, 0.5), _anyfloat)),
+    st.one_of(st.floats(0.0, 0.1), _anyfloat),
+    st.one_of(st.floats(0.0, 0.01), _anyfloat),
+    st.one_of(st.integers(-3, 30), st.booleans(), st.floats(-2, 5)),
+    st.one_of(st.integers(-2, 2**64 + 1), st.booleans(), st.floats(-1, 3)),
+)
+def test_fuzz_noisy_count_steps(pt, gamma, sigma, n_max, seed):
+    """Any arguments give a one-line ValueError or a documented result: steps in [0, n_max], fall
+    codes of FALL_CAUSES, FALL_INVALID without a step where theta1 <= 0, finite ends for walkers."""
+    try:
+        steps, a, b, fall = walker.noisy_count_steps(
+            np.array([pt[0]]), np.array([pt[1]]), gamma, sigma, n_max, seed
+        )
+    except ValueError as exc:
+        assert str(exc) and "\n" not in str(exc)
+        return
+    assert 0 <= steps[0] <= n_max and int(fall[0]) in walker.FALL_CAUSES
+    if pt[0] <= 0:
+        assert steps[0] == 0 and fall[0] == walker.FALL_INVALID
+    if fall[0] == walker.FALL_NONE:
+        assert steps[0] == n_max and np.isfinite(a[0]) and np.isfinite(b[0])
