@@ -50,6 +50,7 @@ from .integrate import (
     FALL_TIMEOUT,
 )
 from .model import energy_excess, jump, jump_points, rhs, section_state, stance_energy, wcs, wcu
+from .noise import noisy_count_steps, noisy_count_steps_serial, noisy_slopes
 from .orbits import (
     OrbitBranch,
     PeriodicOrbit,
@@ -62,6 +63,7 @@ from .orbits import (
 from .refine import AuditSummary, TileResult, audit_summary, refine_tile
 from .separatrix import bisect_separatrix, saddle_branches
 from .stride import (
+    COUNTING_SETTINGS,
     DEFAULT_SETTINGS,
     IntegratorSettings,
     count_steps,
@@ -102,6 +104,7 @@ __all__ = [
     "FALL_NONE",
     "FALL_TIMEOUT",
     "DEFAULT_SETTINGS",
+    "COUNTING_SETTINGS",
     "IntegratorSettings",
     "capture_radius",
     "capture_index",
@@ -110,6 +113,9 @@ __all__ = [
     "OrbitRegions",
     "count_steps",
     "count_steps_serial",
+    "noisy_count_steps",
+    "noisy_count_steps_serial",
+    "noisy_slopes",
     "energy_excess",
     "from_rotated",
     "heelstrike",

@@ -1,0 +1,278 @@
+"""Walking on rough terrain: step counting when every step is taken on a slope of its own.
+
+**Model.** Step ``k = 0, 1, ...`` of an orbit is taken on a slope ``gamma_k`` (rad) drawn
+independently from the normal distribution of mean ``gamma`` and standard deviation ``sigma``,
+truncated to ``(0, 0.1)`` by redrawing (a draw outside is discarded and the next one taken). The
+post-impact state is carried unchanged from one slope to the next: ``x_{k+1} = S(x_k; gamma_k)``,
+``S(.; g)`` the stride map of :func:`walker.stride` at slope ``g``, ``x = (theta1, theta1')`` on T(H)
+(rad, rad per unit time sqrt(l/g)). A fall of any cause (``walker.FALL_CAUSES``) ends the walk.
+``sigma = 0`` is the deterministic map exactly: no draw is made and every step uses ``gamma``.
+
+**Random numbers** are counter-based, so that a start's slopes depend on nothing but
+``(seed, i, k)`` -- not on threads, tiles, chunking or the order the points are computed in:
+
+- the generator is Philox4x64-10 (Salmon et al. 2011), the variant ``numpy.random.Philox`` implements
+  (``numpy.random`` has no Philox4x32; the tests compare this one with numpy's raw output bit for bit);
+  key ``(seed, 0)``; the draw for start ``i`` (its stream index), step ``k`` and redraw attempt ``a`` is
+  the block of counter ``(i, k, a, 0)`` (the fourth word is reserved for other streams);
+- from the block's first two 64-bit words ``w0, w1``: uniforms ``u1 = (floor(w0 / 2^11) + 1) 2^-53``
+  in ``(0, 1]`` and ``u2 = floor(w1 / 2^11) 2^-53`` in ``[0, 1)``; the normal is Box-Muller's
+  ``z = sqrt(-2 ln u1) cos(2 pi u2)`` (exact in distribution for exact uniforms; 53-bit uniforms cut
+  the tails at ``|z| <= 8.57``); ``gamma_k = gamma + sigma z``, kept if in ``(0, 0.1)``, else
+  attempt ``a + 1``. After ``MAX_ATTEMPTS`` rejected draws the step uses ``gamma`` (an attempt is
+  accepted with probability above 0.039 for the ``sigma <= 1`` allowed: that has probability below
+  e^-40000).
+
+A start's stream index ``i`` is its flat (C-order) index in the broadcast input plus
+``index_offset``, or the caller's ``start_index``: a pipeline that computes a grid tile by tile gives
+each tile the grid indices of its points and gets the same result as one call on the whole grid.
+The kernel is the lane engine (:mod:`walker.lanes`: each lane's slope changes every stride, which
+costs nothing there) with the GIL released. Results are bit-identical between runs, thread counts
+and tilings on one machine; across machines they can differ where ``log``/``cos`` of the
+platform's libm round differently.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .capture import NO_CAPTURE
+from .integrate import FALL_NONE, WS_COLS, WS_ROWS
+from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
+from .philox import MAX_ATTEMPTS, philox4x64, slope_draw
+from .stride import _check_gamma, _check_n_max, _check_points, _settings, _stride_one
+
+__all__ = [
+    "MAX_ATTEMPTS",
+    "philox4x64",
+    "slope_draw",
+    "noisy_slopes",
+    "noisy_count_steps",
+    "noisy_count_steps_serial",
+]
+
+_SIGMA_MAX = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _noisy_one(th, dth, gamma, sigma, key, index, n_max, order, tol, h_max, t_max, dt_scan, ws):
+    steps = 0
+    cause = FALL_NONE
+    while steps < n_max:
+        g = slope_draw(gamma, sigma, key, index, steps)
+        a, b, t, f = _stride_one(th, dth, g, order, tol, h_max, t_max, dt_scan, ws)
+        if f != FALL_NONE:
+            cause = f
+            break
+        th = a
+        dth = b
+        steps += 1
+    return steps, th, dth, cause
+
+
+@njit(cache=True, nogil=True)
+def _noisy_serial(
+    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f
+):
+    ws = np.zeros((WS_ROWS, WS_COLS))
+    for i in range(th.size):
+        s, a, b, f = _noisy_one(
+            th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
+        )
+        o_s[i] = s
+        o_th[i] = a
+        o_dth[i] = b
+        o_f[i] = f
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def _noisy_parallel(
+    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks
+):
+    n = th.size
+    for blk in prange(nblocks):
+        ws = np.zeros((WS_ROWS, WS_COLS))
+        for i in range(blk, n, nblocks):
+            s, a, b, f = _noisy_one(
+                th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
+            )
+            o_s[i] = s
+            o_th[i] = a
+            o_dth[i] = b
+            o_f[i] = f
+
+
+def _check_sigma(sigma):
+    if isinstance(sigma, (bool, np.bool_)) or not isinstance(sigma, (int, float, np.integer, np.floating)):
+        raise ValueError(f"sigma must be a real number in [0, {_SIGMA_MAX:g}], got {sigma!r}")
+    s = float(sigma)
+    if not (math.isfinite(s) and 0.0 <= s <= _SIGMA_MAX):
+        raise ValueError(f"sigma must be finite and in [0, {_SIGMA_MAX:g}], got {sigma!r}")
+    return s
+
+
+def _check_seed(seed):
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
+    return np.uint64(int(seed))
+
+
+def _stream_index(shape, index_offset, start_index):
+    """Flat array (uint64) of the stream index of every start of the broadcast ``shape``."""
+    size = math.prod(shape)
+    if start_index is not None:
+        if index_offset != 0:
+            raise ValueError("give either index_offset or start_index, not both")
+        arr = np.asarray(start_index)
+        if arr.dtype.kind not in "iu":
+            raise ValueError(f"start_index must be integers, got dtype {arr.dtype}")
+        try:
+            arr = np.broadcast_to(arr, shape)
+        except ValueError:
+            raise ValueError(f"start_index of shape {arr.shape} does not broadcast to {shape}") from None
+        if arr.size and int(arr.min()) < 0:
+            raise ValueError("start_index must be >= 0")
+        return np.ascontiguousarray(arr, dtype=np.uint64).ravel()
+    if isinstance(index_offset, (bool, np.bool_)) or not isinstance(index_offset, (int, np.integer)):
+        raise ValueError(f"index_offset must be an integer >= 0, got {index_offset!r}")
+    if not 0 <= int(index_offset) <= 2**64 - 1 - size:
+        raise ValueError(f"index_offset must be an integer in [0, 2^64 - size), got {index_offset!r}")
+    return np.arange(size, dtype=np.uint64) + np.uint64(int(index_offset))
+
+
+def noisy_count_steps(
+    theta1,
+    dtheta1,
+    gamma,
+    sigma,
+    n_max,
+    seed=0,
+    settings=None,
+    *,
+    parallel=True,
+    index_offset=0,
+    start_index=None,
+    t_max=None,
+    kernel="lanes",
+):
+    """Steps taken from each point of T(H) before falling on rough terrain, capped at ``n_max``.
+
+    **Model** (the module docstring has the details): step ``k`` is taken on a slope drawn from
+    N(``gamma``, ``sigma``^2) truncated to (0, 0.1) by redrawing, independently per step and per
+    start; the post-impact state is carried unchanged, ``x_{k+1} = S(x_k; gamma_k)``; any fall ends
+    the walk. ``sigma = 0`` gives exactly ``walker.count_steps(..., capture=None)``, bit for bit.
+
+    **Arguments**: ``theta1``, ``dtheta1``: post-impact stance angle (rad) and rate (rad per unit
+    time sqrt(l/g)), broadcast together; ``gamma``: mean slope (rad, in (0, 0.1)); ``sigma``:
+    standard deviation of the slope (rad, in [0, 1]); ``n_max``: cap (1..32767); ``seed``: integer in
+    [0, 2^64), the Philox key; ``settings``: ``walker.IntegratorSettings``; ``parallel``: numba threads
+    over points (``False`` inside dask threads: runs in the calling thread with the GIL released);
+    ``index_offset``: stream index of the first point (the others follow in C order), or
+    ``start_index``: integer array broadcast to the points' shape, each start's stream index (a
+    tile's grid indices). No early capture: capture regions belong to the deterministic map.
+    ``kernel``: ``"lanes"`` (default, :mod:`walker.lanes`) or ``"scalar"`` (one point at a time):
+    the same results bit for bit, as for :func:`walker.count_steps`.
+
+    **Returns** ``(steps, theta1_end, dtheta1_end, fall)`` as :func:`walker.count_steps`: steps
+    taken (int16, 0..n_max), the last point of T(H) reached (where the failing step started, or the
+    point after ``n_max`` steps), the fall's cause code (int8, 0 = still walking). Raises
+    ``ValueError`` (one line) for invalid arguments.
+    """
+    return _noisy(
+        theta1,
+        dtheta1,
+        gamma,
+        sigma,
+        n_max,
+        seed,
+        settings,
+        parallel,
+        index_offset,
+        start_index,
+        t_max,
+        kernel,
+    )
+
+
+def noisy_count_steps_serial(
+    theta1,
+    dtheta1,
+    gamma,
+    sigma,
+    n_max,
+    seed=0,
+    settings=None,
+    *,
+    index_offset=0,
+    start_index=None,
+    t_max=None,
+    kernel="lanes",
+):
+    """:func:`noisy_count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
+    return _noisy(
+        theta1, dtheta1, gamma, sigma, n_max, seed, settings, False, index_offset, start_index, t_max, kernel
+    )
+
+
+def _noisy(
+    theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max, kernel
+):
+    gamma = _check_gamma(gamma)
+    sigma = _check_sigma(sigma)
+    n_max = _check_n_max(n_max)
+    key = _check_seed(seed)
+    if kernel not in ("lanes", "scalar"):
+        raise ValueError(f"kernel must be 'lanes' or 'scalar', got {kernel!r}")
+    a, b = _check_points(theta1, dtheta1)
+    s = _settings(settings, t_max)
+    shape = a.shape
+    idx = _stream_index(shape, index_offset, start_index)
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    o_s = np.empty(fa.size, dtype=np.int16)
+    o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
+    o_f = np.empty(fa.size, dtype=np.int8)
+    out = (o_s, o_th, o_dth, o_f)
+    if kernel == "lanes":
+        args = (fa, fb, idx, gamma, sigma, key, n_max, *s.args(), NO_CAPTURE, *out)
+        if parallel:
+            import numba
+
+            count_lanes_parallel(*args, parallel_blocks(fa.size, numba.get_num_threads()))
+        else:
+            count_lanes(fa, fb, idx, 0, 1, *args[3:])
+    elif parallel:
+        import numba
+
+        nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
+        _noisy_parallel(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out, nblocks)
+    else:
+        _noisy_serial(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out)
+    res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
+    if shape == ():
+        return int(res[0]), float(res[1]), float(res[2]), int(res[3])
+    return res
+
+
+@njit(cache=True, nogil=True)
+def _slopes(gamma, sigma, key, idx, out):
+    for i in range(idx.size):
+        for k in range(out.shape[1]):
+            out[i, k] = slope_draw(gamma, sigma, key, idx[i], k)
+
+
+def noisy_slopes(gamma, sigma, n_steps, seed=0, index=0):
+    """The slopes (rad) the starts with stream index ``index`` (integer or integer array) walk on:
+    shape ``np.shape(index) + (n_steps,)``, entry ``k`` the slope of step ``k`` (the same draws as
+    :func:`noisy_count_steps`, whether or not the walker gets that far)."""
+    gamma = _check_gamma(gamma)
+    sigma = _check_sigma(sigma)
+    key = _check_seed(seed)
+    if isinstance(n_steps, (bool, np.bool_)) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+        raise ValueError(f"n_steps must be an integer >= 0, got {n_steps!r}")
+    idx = _stream_index(np.shape(index), 0, index)
+    out = np.empty((idx.size, int(n_steps)))
+    _slopes(gamma, sigma, key, idx, out)
+    return out.reshape(np.shape(index) + (int(n_steps),))
