@@ -1,7 +1,16 @@
-"""Throughput of a steps grid through the pipeline versus walker alone, peak memory, time versus n_max.
+"""What grids cost through the pipeline: the main job, the cost of a tile beyond its kernel, a refined
+4096^2 grid, and the steps stage against walker alone (peak memory, time versus n_max).
 
-    python benchmarks/grid.py              # 256^2, 512^2, 1024^2 at n_max = 200; n_max 50, 100
-    python benchmarks/grid.py --sizes 256 --n-max 50 100 200 400
+    python benchmarks/grid.py              # everything below, then the section in docs/benchmarks.md
+    python benchmarks/grid.py --sizes 256 --n-max 50 100 200 400 --no-job --no-tiles --no-refined
+
+*Main job*: ``python -m pipeline`` (every data stage at gamma = 0.011) on the default 512^2 grid and at
+1024^2 (``'grid.shape=[1024,1024]' 'grid.chunk=[256,256]'``), each in a fresh output root with numba's
+cache warm: wall time and the child's peak RSS. *Tile cost beyond its kernel*: for every 128^2 tile
+of a 1024^2 steps store, the stage's tile (its kernel plus assembling the dataset) less the kernel
+alone on the same points, plus writing the tile into the store; the template and completion once
+per store. *Refined 4096^2*: the steps stage alone (``grid.refine=8``, tiles of 512^2) in a child
+process: wall time and peak RSS.
 
 gamma = 0.011 in the rotated window (u in [-0.04, 0.02], v in [0.2, 1]). For each size it prints the
 wall time and points/s of the steps stage run by the pipeline (dask threads, cores + 1, tiles of
@@ -159,11 +168,119 @@ def fixed_width(cells) -> str:
     return line + ("" if len(cells) <= len(WIDTHS) or cells[len(WIDTHS)] == "yes" else "  " + cells[-1])
 
 
+def child_run(args, root) -> tuple[float, float]:
+    """``(wall seconds, peak RSS MiB)`` of ``python -m pipeline *args`` in a child process."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    cmd = [sys.executable, "-m", "pipeline", *args, f"output.root={root}/out", f"hydra.run.dir={root}/run"]
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
+    child, peak = psutil.Process(proc.pid), 0
+    while proc.poll() is None:
+        try:
+            peak = max(peak, sum(p.memory_info().rss for p in [child, *child.children(recursive=True)]))
+        except psutil.Error:
+            pass
+        time.sleep(0.05)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} failed: {proc.stderr.read()[-2000:]}")
+    return wall, peak / 2**20
+
+
+def main_job_rows() -> list:
+    """The main job (every data stage) at 512^2 and 1024^2: wall and peak memory."""
+    rows = []
+    for label, args in (
+        ("512^2 (default)", []),
+        ("1024^2", ["grid.shape=[1024,1024]", "grid.chunk=[256,256]"]),
+    ):
+        with tempfile.TemporaryDirectory() as root:
+            wall, peak = child_run(args, root)
+        rows.append([label, f"{wall:.1f}", f"{peak:.0f}"])
+        print("main job", *rows[-1], flush=True)
+    return rows
+
+
+def tile_rows(size=1024, chunk=128) -> list:
+    """Per-tile cost beyond the kernel (median and 90th percentile over the tiles, ms), and the
+    template and completion of the store (ms)."""
+    import walker
+    from pipeline import store
+    from pipeline.config import compose_plain, grids
+    from pipeline.stages import STAGES
+
+    cfg = compose_plain(
+        [f"grid.shape=[{size},{size}]", f"grid.chunk=[{chunk},{chunk}]", "steps.capture=false"], GAMMA
+    )
+    st = STAGES["steps"]
+    ctx = st.prepare(cfg, {})
+    tiling = st.template(cfg, ctx)
+    over, write = [], []
+    with tempfile.TemporaryDirectory() as root:
+        path = os.path.join(root, "s.zarr")
+        t0 = time.perf_counter()
+        store.create_template(path, tiling.dataset, tiling.n_tiles)
+        t_template = time.perf_counter() - t0
+        for i in range(tiling.n_tiles[0]):
+            for j in range(tiling.n_tiles[1]):
+                w = tiling.window(i, j)
+                th, dth = grids.points(cfg["grid"], w)
+                t0 = time.perf_counter()
+                walker.count_steps_serial(th, dth, GAMMA, cfg["steps"]["n_max"], settings=ctx.settings)
+                t1 = time.perf_counter()
+                ds = st.tile(cfg, ctx, w)
+                t2 = time.perf_counter()
+                store.write_tile(path, ds, w, (i, j))
+                t3 = time.perf_counter()
+                over.append((t2 - t1) - (t1 - t0) + (t3 - t2))
+                write.append(t3 - t2)
+        t0 = time.perf_counter()
+        store.mark_complete(path, verify=False)
+        t_complete = time.perf_counter() - t0
+    ms = 1e3 * np.array(over)
+    rows = [
+        [
+            f"{len(ms)} tiles of {chunk}^2",
+            f"{np.median(ms):.1f}",
+            f"{np.percentile(ms, 90):.1f}",
+            f"{1e3 * np.median(write):.1f}",
+        ],
+    ]
+    print("tile overhead ms (median, p90, write median):", *rows[0][1:], flush=True)
+    return rows, 1e3 * t_template, 1e3 * t_complete
+
+
+def refined_rows(size=4096) -> list:
+    """The steps stage alone, refined, at ``size``^2 in tiles of 512^2: wall and peak memory."""
+    args = [
+        f"grid.shape=[{size},{size}]",
+        "grid.chunk=[512,512]",
+        "grid.refine=8",
+        "stages=[steps]",
+        "gamma=0.019",
+    ]
+    with tempfile.TemporaryDirectory() as root:
+        wall, peak = child_run(args, root)
+    print(f"refined {size}^2: {wall:.1f} s, {peak:.0f} MiB", flush=True)
+    return [
+        [
+            f"{size}^2 refined (R = 8, 512^2 tiles, gamma = 0.019, steps and its attractor)",
+            f"{wall:.1f}",
+            f"{peak:.0f}",
+        ]
+    ]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sizes", type=int, nargs="+", default=[256, 512, 1024])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[256, 512, 1024])
     ap.add_argument(
-        "--n-max", type=int, nargs="+", default=[50, 100], help="n_max values at the smallest size"
+        "--n-max", type=int, nargs="*", default=[50, 100], help="n_max values at the smallest size"
     )
     ap.add_argument("--chunk", type=int, default=256, help="tile size (at most size/4: >= 16 tiles)")
     ap.add_argument("--repeats", type=int, default=3, help="best of this many runs of each")
@@ -171,6 +288,10 @@ def main(argv=None):
     ap.add_argument(
         "--no-write", dest="write", action="store_false", help="print only (no section in docs/benchmarks.md)"
     )
+    ap.add_argument("--no-job", dest="job", action="store_false", help="skip the main job")
+    ap.add_argument("--no-tiles", dest="tiles", action="store_false", help="skip the per-tile cost")
+    ap.add_argument("--no-refined", dest="refined", action="store_false", help="skip the refined 4096^2 run")
+    ap.add_argument("--refined-size", type=int, default=4096)
     args = ap.parse_args(argv)
 
     import walker
@@ -182,18 +303,38 @@ def main(argv=None):
     title = f"cores: {os.cpu_count()}, gamma={GAMMA}, rotated window, tiles <= {args.chunk}^2 (>= 16 tiles)"
     print(title)
     print(fixed_width(HEADER))
-    runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200]
+    runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200 and args.sizes]
+    parts = []
+    if args.job:
+        parts.append(
+            "**Main job** (`python -m pipeline`, every data stage, gamma = 0.011; numba's cache warm):\n\n"
+            + markdown_table(("grid", "wall s", "peak MiB"), main_job_rows())
+        )
+    if args.tiles:
+        trows, t_tmpl, t_done = tile_rows()
+        parts.append(
+            "**A tile's cost beyond its kernel** (the stage's tile less the kernel alone on its points, "
+            "plus writing it; 1024^2 in 128^2 tiles, capture off), ms:\n\n"
+            + markdown_table(("tiles", "median", "90th percentile", "write (median)"), trows)
+            + f"\n\nPer store: template {t_tmpl:.0f} ms, completion {t_done:.0f} ms."
+        )
+    if args.refined:
+        parts.append(
+            "**Refined grid** (a child process: `stages=[steps]`, so the attractor store too):\n\n"
+            + markdown_table(("run", "wall s", "peak MiB"), refined_rows(args.refined_size))
+        )
     rows = []
     for n_max, size in runs:
         rows.append(measure(size, n_max, args.chunk, args.repeats, args.threads))
         print(fixed_width(rows[-1]), flush=True)
-    if args.write:
-        body = (
-            f"{title}; best of {args.repeats}. *ovh*: the steps stage over walker alone; *ovh+att*: with "
-            "the attractor stage it needs first; *same*: the stored steps equal walker's.\n\n"
-            + markdown_table((*HEADER, "same"), rows)
+    if rows:
+        parts.append(
+            f"**The steps stage against walker alone** ({title}; best of {args.repeats}. *ovh*: the steps "
+            "stage over walker alone; *ovh+att*: with the attractor stage it needs first; *same*: the "
+            "stored steps equal walker's):\n\n" + markdown_table((*HEADER, "same"), rows)
         )
-        print("wrote", write_section("grid", "Steps grids: pipeline against walker alone", body))
+    if args.write:
+        print("wrote", write_section("grid", "Grids through the pipeline", "\n\n".join(parts)))
 
 
 if __name__ == "__main__":
