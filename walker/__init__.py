@@ -7,7 +7,7 @@ from ._cache_guard import source_hash as source_version
 
 _invalidate_stale_kernels()
 
-from . import linearized, metrics
+from . import linearized, metrics, terrain
 from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
 from .bifurcation import (
     AttractorSweep,
@@ -70,6 +70,14 @@ from .stride import (
     heelstrike,
     orbit,
     stride,
+)
+from .terrain import (
+    AttractorLifetime,
+    LifetimeMap,
+    TerrainChain,
+    attractor_lifetime,
+    lifetime_map,
+    terrain_chain,
 )
 
 
@@ -145,4 +153,11 @@ __all__ = [
     "period_doubling_cascade",
     "periodic_orbit",
     "short_period_orbit",
+    "terrain",
+    "AttractorLifetime",
+    "LifetimeMap",
+    "TerrainChain",
+    "attractor_lifetime",
+    "lifetime_map",
+    "terrain_chain",
 ]

@@ -1,0 +1,125 @@
+"""The slope distribution of rough terrain: a normal law truncated to the admissible slopes.
+
+Step k is taken on a slope ``gamma_k`` (rad) drawn independently from ``N(gamma, sigma^2)``,
+truncated to ``(0, 0.1)`` by redrawing -- which is exactly the truncated normal law, so the
+quadrature below integrates against the same distribution the Monte Carlo samples.
+
+**Quadrature** (:func:`slope_quadrature`, :func:`normal_quadrature`): a stratified rule. The range
+``mean +- width sd`` (clipped to the truncation) is cut into ``n`` bins of equal width, the two outer
+bins reaching out to the truncation points so that no probability is lost; a bin's weight is its
+exact probability. Each bin holds ``n_sub`` nodes, one at the probability midpoint of each of
+``n_sub`` equal-probability slices of the bin; node set ``k`` (row ``k`` of the nodes) takes the
+``k``-th slice of every bin. The Markov chain gives row ``k`` to the ``k``-th sample point of a
+cell, so a cell's ``m^2`` sample points see ``n m^2`` distinct slopes between them at the cost of
+``n`` strides each. Why not Gauss--Hermite or plain probability midpoints: the integrand (where the
+image of a stride lands, whether it falls) jumps at slope thresholds, and the lifetime is set by the
+tails, which equal-probability nodes cover poorly (on the AR(1) of the tests, 64 probability
+midpoints still overestimate the exit time by 1.4 %; the bins, 0.07 %); bins of equal width
+resolve the image curve ``gamma -> S(x; gamma)`` evenly and never put a node outside ``(0, 0.1)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.stats import truncnorm
+
+__all__ = ["SLOPE_MIN", "SLOPE_MAX", "check_sigma", "slope_quadrature", "draw_slopes", "normal_quadrature"]
+
+SLOPE_MIN = 0.0
+SLOPE_MAX = 0.1
+DEFAULT_WIDTH = 6.0  # bins cover mean +- 6 sd; beyond, 2e-9 of the mass sits in the two outer bins
+
+
+def _real(name, value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def check_sigma(sigma):
+    """``sigma`` (rad) as a float >= 0; ``ValueError`` for negative, non-finite or non-numbers."""
+    s = _real("sigma", sigma)
+    if s < 0:
+        raise ValueError(f"sigma must be >= 0, got {sigma!r}")
+    return s
+
+
+def _check_mean(gamma):
+    g = _real("gamma", gamma)
+    if not SLOPE_MIN < g < SLOPE_MAX:
+        raise ValueError(f"gamma must be a slope in (0, 0.1), got {gamma!r}")
+    return g
+
+
+def _check_count(name, n):
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"{name} must be an integer >= 1, got {n!r}")
+    return int(n)
+
+
+def normal_quadrature(mean, sd, n, n_sub=1, lo=-math.inf, hi=math.inf, *, width=DEFAULT_WIDTH):
+    """Stratified rule for ``N(mean, sd^2)`` truncated to ``(lo, hi)`` (module docstring).
+
+    **Arguments**: ``n`` bins of equal width over ``mean +- width sd`` (clipped to ``(lo, hi)``),
+    ``n_sub`` node sets. **Returns** ``(nodes, weights)``: ``nodes`` ``(n_sub, n)`` (increasing
+    along a row, every node strictly inside ``(lo, hi)``), ``weights`` ``(n,)``, the bins'
+    probabilities (summing to 1), the same for every row. ``sd = 0``: one node at ``mean`` with
+    weight 1 per row. ``ValueError`` for ``n`` or ``n_sub < 1``, ``sd < 0``, ``width <= 0`` or a
+    mean outside ``(lo, hi)``.
+    """
+    n, n_sub = _check_count("n", n), _check_count("n_sub", n_sub)
+    mean, sd, width = _real("mean", mean), check_sigma(sd), _real("width", width)
+    if not lo < mean < hi:
+        raise ValueError(f"mean {mean} must lie inside ({lo}, {hi})")
+    if width <= 0:
+        raise ValueError(f"width must be > 0, got {width!r}")
+    if sd == 0.0:
+        return np.full((n_sub, 1), mean), np.array([1.0])
+    law = truncnorm((lo - mean) / sd, (hi - mean) / sd, loc=mean, scale=sd)
+    a, b = max(lo, mean - width * sd), min(hi, mean + width * sd)
+    edges = a + (b - a) * np.arange(n + 1) / n
+    edges[0], edges[-1] = lo, hi
+    # The tails through the CDF below the mean and the survival function above it: 1 - F would
+    # lose the upper tail's digits.
+    cdf, sf = law.cdf(edges), law.sf(edges)
+    lower = edges[1:] <= mean
+    upper = edges[:-1] >= mean
+    weights = np.where(lower, cdf[1:] - cdf[:-1], np.where(upper, sf[:-1] - sf[1:], 1.0 - cdf[:-1] - sf[1:]))
+    frac = (np.arange(n_sub) + 0.5)[:, None] / n_sub
+    below = cdf[:-1] + frac * weights  # probability below each node
+    above = sf[:-1] - frac * weights  # and above it
+    nodes = np.where(below < 0.5, law.ppf(np.minimum(below, 0.5)), law.isf(np.clip(above, 0.0, 0.5)))
+    nodes = np.clip(nodes, np.nextafter(lo, hi), np.nextafter(hi, lo))
+    return nodes, weights / weights.sum()
+
+
+def slope_quadrature(gamma, sigma, n, n_sub=1, *, width=DEFAULT_WIDTH):
+    """Nodes (rad) and weights of the terrain's slope law ``N(gamma, sigma^2)`` truncated to (0, 0.1).
+
+    **Arguments**: ``gamma``: mean slope (rad, in (0, 0.1)); ``sigma``: standard deviation (rad,
+    >= 0) before truncation; ``n``: bins; ``n_sub``: node sets (one per sample point of a cell).
+    **Returns** ``(nodes, weights)`` as :func:`normal_quadrature` (module docstring: the rule).
+    """
+    return normal_quadrature(_check_mean(gamma), sigma, n, n_sub, SLOPE_MIN, SLOPE_MAX, width=width)
+
+
+def draw_slopes(gamma, sigma, size, rng):
+    """``size`` slopes (rad) from ``N(gamma, sigma^2)``, each redrawn until it lies in (0, 0.1).
+
+    ``rng``: a ``numpy.random.Generator``. ``sigma = 0`` gives ``gamma`` exactly. This is the law
+    the noisy step counter samples (its stream differs); used by the chain's pilot and the tests.
+    """
+    g, s = _check_mean(gamma), check_sigma(sigma)
+    out = np.full(size, g)
+    if s == 0.0:
+        return out
+    bad = np.ones(out.shape, dtype=bool)
+    while bad.any():
+        out[bad] = g + s * rng.standard_normal(int(bad.sum()))
+        bad = ~((out > SLOPE_MIN) & (out < SLOPE_MAX))
+    return out
