@@ -177,11 +177,16 @@ def terrain_chain(
     ``pad``, ``pilot_walkers``, ``pilot_steps``, ``seed``: the region (:func:`chain_region`);
     ``workers``: threads over slope nodes; ``max_states``: refuse larger chains.
 
-    **Returns** a :class:`TerrainChain`. ``ValueError`` for a slope outside (0, 0.1), ``sigma < 0``
+    **Returns** a :class:`TerrainChain`. ``ValueError`` for a slope outside (0, 0.1), ``sigma <= 0``
     or non-finite, ``m``, ``n_slopes``, ``pilot_walkers`` or ``workers < 1``.
     """
     t0 = time.perf_counter()
     gamma, sigma = _check_gamma(gamma), check_sigma(sigma)
+    if sigma == 0.0:
+        # the attractor's cells map into themselves for ever: I - Q is singular
+        raise ValueError(
+            "sigma = 0: the deterministic walker never falls from its attractor (walker.count_steps)"
+        )
     m = _check_int("m", m, 1)
     n_slopes = _check_int("n_slopes", n_slopes, 1)
     pilot_walkers = _check_int("pilot_walkers", pilot_walkers, 1)
