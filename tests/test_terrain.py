@@ -79,11 +79,18 @@ def test_quadrature_integrates_the_truncated_normal(gamma, sigma):
     assert nodes.shape == (9, 64) and np.all((nodes > 0) & (nodes < 0.1))
     assert np.all(np.diff(nodes, axis=1) > 0) and w.sum() == pytest.approx(1.0, abs=1e-14)
     law = stats.truncnorm(-gamma / sigma, (0.1 - gamma) / sigma, loc=gamma, scale=sigma)
-    # all node sets together: one stratified rule of 576 nodes
-    mean = np.mean(nodes @ w)
-    var = np.mean(((nodes - law.mean()) ** 2) @ w)
-    assert mean == pytest.approx(law.mean(), rel=1e-5)
-    assert var == pytest.approx(law.var(), rel=2e-4)
+    # every node set has the law's mean and variance exactly (moment matching), and its fourth
+    # central moment nearly
+    np.testing.assert_allclose(nodes @ w, law.mean(), rtol=1e-12)
+    np.testing.assert_allclose(((nodes - law.mean()) ** 2) @ w, law.var(), rtol=1e-10)
+    np.testing.assert_allclose(
+        ((nodes - law.mean()) ** 4) @ w,
+        law.moment(4)
+        - 4 * law.mean() * law.moment(3)
+        + 6 * law.mean() ** 2 * law.moment(2)
+        - 3 * law.mean() ** 4,
+        rtol=2e-3,
+    )
 
 
 def test_quadrature_at_sigma_zero_is_the_slope_itself():

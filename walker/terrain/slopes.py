@@ -9,13 +9,15 @@ quadrature below integrates against the same distribution the Monte Carlo sample
 bins reaching out to the truncation points so that no probability is lost; a bin's weight is its
 exact probability. Each bin holds ``n_sub`` nodes, one at the probability midpoint of each of
 ``n_sub`` equal-probability slices of the bin; node set ``k`` (row ``k`` of the nodes) takes the
-``k``-th slice of every bin. The Markov chain gives row ``k`` to the ``k``-th sample point of a
-cell, so a cell's ``m^2`` sample points see ``n m^2`` distinct slopes between them at the cost of
-``n`` strides each. Why not Gauss--Hermite or plain probability midpoints: the integrand (where the
-image of a stride lands, whether it falls) jumps at slope thresholds, and the lifetime is set by the
-tails, which equal-probability nodes cover poorly (on the AR(1) of the tests, 64 probability
-midpoints still overestimate the exit time by 1.4 %; the bins, 0.07 %); bins of equal width
-resolve the image curve ``gamma -> S(x; gamma)`` evenly and never put a node outside ``(0, 0.1)``.
+``k``-th slice of every bin. Each node set is then mapped affinely onto the law's exact mean and
+variance (moment matching: midpoints sit nearer the mean than their bins' mass, a variance deficit
+of about ``(bin width)^2 / 12``, and a lifetime grows as the noise shrinks). The Markov chain gives
+row ``k`` to the ``k``-th sample point of a cell. Why bins of equal width, not Gauss--Hermite or
+equal-probability nodes: the integrand (where the image of a stride lands, whether it falls) jumps
+at slope thresholds, equal-width bins resolve the image curve ``gamma -> S(x; gamma)`` evenly out
+into the tails that set the lifetime, and no node falls outside ``(0, 0.1)``. Measured on the AR(1)
+of the tests (1600 cells, one sample point per cell): 64 bins overestimate the exit time by 1.5 %
+without moment matching, by -0.05 % with it (32 bins: 0.25 %).
 """
 
 from __future__ import annotations
@@ -94,8 +96,17 @@ def normal_quadrature(mean, sd, n, n_sub=1, lo=-math.inf, hi=math.inf, *, width=
     below = cdf[:-1] + frac * weights  # probability below each node
     above = sf[:-1] - frac * weights  # and above it
     nodes = np.where(below < 0.5, law.ppf(np.minimum(below, 0.5)), law.isf(np.clip(above, 0.0, 0.5)))
+    weights = weights / weights.sum()
+    # Moment matching: a node at a bin's probability midpoint sits nearer the mean than the bin's
+    # mass on average, so the rule's variance falls short by about (bin width)^2 / 12 (0.6 % at 64
+    # bins), which lengthens lifetimes (0.4 % at gamma 0.011, sigma 0.001). An affine map of each
+    # node set onto the law's mean and variance removes it and brings the fourth moment along.
+    mu, var = law.mean(), law.var()
+    m_k = nodes @ weights
+    v_k = ((nodes - m_k[:, None]) ** 2) @ weights
+    nodes = mu + (nodes - m_k[:, None]) * np.sqrt(var / v_k)[:, None]
     nodes = np.clip(nodes, np.nextafter(lo, hi), np.nextafter(hi, lo))
-    return nodes, weights / weights.sum()
+    return nodes, weights
 
 
 def slope_quadrature(gamma, sigma, n, n_sub=1, *, width=DEFAULT_WIDTH):
