@@ -51,7 +51,7 @@ __all__ = [
 ]
 
 N_MAX = 32767  # the noisy counter's largest cap (int16 counts)
-_CHUNK = 1 << 18  # walkers per call of the counter: bounds the temporaries (about 11 MB)
+_CHUNK = 1 << 18  # walkers per call of the counter: bounds the temporaries (about 30 MB)
 _Z95 = 1.959963984540054
 
 
@@ -352,11 +352,12 @@ def lifetime_map(
     ``n_survive``: the strides whose survival probability is wanted (0 .. n_cap); ``point_index``:
     integer array of the points' shape, each point's global index (default: the flat C-order
     index): walker ``k`` of point ``p`` uses stream ``p K + k`` (module docstring), so a tile given
-    its grid indices gets the whole grid's values; ``chunk``: walkers per counter call (bounds
-    memory at about 43 bytes a walker of a chunk plus 28 bytes a point; the result does not depend
-    on it); ``max_rounds``: 1 by default, so ``n_cap = n_max`` and a point of the deterministic
-    basin costs ``n_max`` strides per walker, not more (raise it where lifetimes near the cap matter);
-    ``seed``, ``n_max``, ``settings``, ``parallel``, ``counter``: as in :func:`walk`.
+    its grid indices gets the whole grid's values; ``chunk``: walkers per counter call, which bounds
+    memory at about 110 bytes a walker of a chunk (30 MB at the default 2^18) plus 28 bytes a point
+    for the results, and does not change them; ``max_rounds``: 1 by default, so ``n_cap = n_max``
+    and a point of the deterministic basin costs ``n_max`` strides per walker, not more (raise it
+    where lifetimes near the cap matter); ``seed``, ``n_max``, ``settings``, ``parallel``,
+    ``counter``: as in :func:`walk`.
 
     **Returns** a :class:`LifetimeMap`. ``ValueError`` as :func:`attractor_lifetime`, and for
     ``n_survive`` outside ``0 .. n_cap``, non-integer or negative point indices, a ``point_index``
