@@ -15,8 +15,8 @@ not used for the comparison.
 **Agreement** (:func:`compare`): ``|M_L - mean_MC| <= 2 sem_MC + error`` (two standard errors: a
 check at about 95 % confidence for the Monte Carlo's part, the whole discretisation error).
 The Monte Carlo also measures the geometric decay of its survival curve,
-``q = 1 - falls / strides`` counted over the walkers past the median lifetime, the chain's
-``lambda2`` seen from the other side.
+``q = 1 - falls / strides`` counted over the walkers past the 80th percentile of the lifetimes
+(:func:`decay_rate`), the chain's ``lambda2`` seen from the other side.
 """
 
 from __future__ import annotations
@@ -119,18 +119,20 @@ def chain_convergence(gamma, sigma, cells=(64, 128, 256, 512), m=1, n_slopes=64,
     )
 
 
-def decay_rate(steps, censored=None):
-    """Per-stride survival ``q`` of the walkers past the median lifetime, and its standard error.
+def decay_rate(steps, censored=None, quantile=0.8):
+    """Per-stride survival ``q`` of the longest-lived walkers, and its standard error.
 
-    Maximum likelihood for a geometric tail: ``q = 1 - F / (F + S)`` with ``F`` the falls among the
-    walkers whose count is at least the median ``n1`` (``censored`` ones, still walking, are at risk
-    but did not fall) and ``S`` the successful strides they took past ``n1``;
-    ``sem = sqrt(q (1 - q) / (F + S))`` (binomial per stride at risk). **Returns** ``(q, sem)``;
-    NaN without such walkers.
+    Maximum likelihood for a geometric tail: ``q = 1 - F / (F + S)``, ``F`` the falls among the
+    walkers whose count is at least ``n1`` (the ``quantile`` of the counts; ``censored`` walkers,
+    still walking, are at risk but did not fall) and ``S`` the successful strides they took past
+    ``n1``; ``sem = sqrt(q (1 - q) / (F + S))`` (binomial per stride at risk). ``quantile = 0.8``
+    keeps the longest-lived fifth: past the median the transient still shows (gamma = 0.016,
+    sigma = 0.002: 0.8499 there, 0.8488 past the 80th percentile, ``lambda2 = 0.8487``).
+    **Returns** ``(q, sem)``; NaN without such walkers.
     """
     s = np.asarray(steps, dtype=np.int64).ravel()
     cens = np.zeros(s.size, dtype=bool) if censored is None else np.asarray(censored, dtype=bool).ravel()
-    n1 = int(np.median(s))
+    n1 = int(np.quantile(s, quantile))
     past = s >= n1
     falls = int(np.sum(past & ~cens))
     taken = float(np.sum(s[past] - n1)) + falls
