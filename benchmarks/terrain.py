@@ -102,6 +102,7 @@ def _replace_section(path, begin, end, body, title):
 
 
 def timings(args):
+    load0 = os.getloadavg()[0]
     rows = []
     th, dth = _window(args.grid_n)
     z = walker.periodic_orbit(GAMMA, 1).points[0]
@@ -149,8 +150,9 @@ def timings(args):
         "strides = successful strides + failing ones; best of "
         f"{args.repeats} runs, same points in the same run for both counters.",
         "",
-        "Wall-clock rates depend on what else the machine runs; the CPU-time rates (process time of all",
-        "threads) much less so.",
+        f"The machine is shared: 1-minute load average {load0:.1f} before and {os.getloadavg()[0]:.1f} after "
+        "(2 cores), so wall-clock rates are what this process got, not what the cores can do. CPU time",
+        "is the process time of all its threads (numba's idle threads spin, which it counts too).",
         "",
         "| points | count_steps: strides | strides/s | per CPU s | noisy_count_steps: strides | strides/s | "
         "per CPU s | noisy / plain (wall) |",
