@@ -344,3 +344,18 @@ def test_lifetime_map_rejects_bad_arguments(kwargs, fixed_point):
         terrain.lifetime_map(th, dth, GAMMA, 0.002, 2, args.pop("n_survive"), n_max=100, **args)
     with pytest.raises(ValueError):
         terrain.lifetime_map([np.nan], [0.0], GAMMA, 0.002, 2, 5)
+
+
+def test_walk_rejects_bad_arguments():
+    x = np.ones(3), -np.ones(3)
+    for kwargs in (
+        dict(index=np.arange(2)),
+        dict(index=np.array([0.0, 1.0, 2.0])),
+        dict(index=-np.arange(3)),
+        dict(index=np.arange(3), n_max=0),
+        dict(index=np.arange(3), max_rounds=0),
+        dict(index=np.arange(3), seed=2**64),
+    ):
+        idx = kwargs.pop("index")
+        with pytest.raises(ValueError):
+            terrain.walk(*x, GAMMA, 0.001, idx, counter=geometric_counter(0.5), **kwargs)

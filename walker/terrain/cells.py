@@ -246,9 +246,10 @@ DIRECT_MAX = 3000  # up to this many states a sparse LU; beyond, its fill-in gro
 
 def _solver(q, direct_max):
     """``solve(b)`` for ``(I - Q) x = b``: sparse LU for small chains, GMRES for large ones. The
-    cells' transitions reach across the noise's spread, so LU fill-in on a 33 000-cell chain took
-    130 million entries and minutes; GMRES needs a few dozen iterations because ``I - Q`` is an
-    M-matrix with ``||Q|| <= 1`` (its iterations converge like the lifetime's decay)."""
+    cells' transitions reach across the noise's spread, so LU fills in badly (130 million entries
+    for a 33 000-state chain of the walker, docs/terrain.md); GMRES needs a few dozen iterations
+    because ``I - Q`` is an M-matrix with ``||Q|| <= 1`` (its iterations converge like the
+    lifetime's decay)."""
     n = q.shape[0]
     a = sp.identity(n, format="csr") - q
     if n <= direct_max:

@@ -24,6 +24,7 @@ one node set per sample point); a fall of any cause goes to the absorbing *falle
 
 from __future__ import annotations
 
+import math
 import time
 from typing import NamedTuple
 
@@ -46,7 +47,7 @@ __all__ = [
 ]
 
 PILOT_BINS = 64
-LIFT_BINS = 512  # the first stride from the attractor point: 512 x 9 slopes, a few ms
+LIFT_BINS = 512  # slope bins of the first stride from the attractor point (times m^2 node sets)
 
 
 class TerrainChain(NamedTuple):
@@ -136,7 +137,9 @@ def chain_region(
     shape = (int(cells), int(cells)) if np.ndim(cells) == 0 else tuple(int(c) for c in cells)
     if len(shape) != 2 or min(shape) < 1:
         raise ValueError(f"cells must be an integer >= 1 or a pair of them, got {cells!r}")
-    if not (np.isfinite(pad) and pad >= 0):
+    if isinstance(pad, (bool, np.bool_)) or not isinstance(pad, (int, float, np.integer, np.floating)):
+        raise ValueError(f"pad must be a finite number >= 0, got {pad!r}")
+    if not (math.isfinite(pad) and pad >= 0):
         raise ValueError(f"pad must be a finite number >= 0, got {pad!r}")
     cloud, strides = _pilot(gamma, sigma, starts, pilot_walkers, pilot_steps, seed, settings)
     origin = cloud.mean(axis=0)

@@ -165,9 +165,22 @@ def walk(
     ``n_max max_rounds``), bool ``(n,)``, and the number of strides simulated.
     """
     count = noisy_count_steps if counter is None else counter
+    n_max = _check_int("n_max", n_max, 1)
+    if n_max > N_MAX:
+        raise ValueError(f"n_max must be at most {N_MAX} (int16 counts), got {n_max}")
+    max_rounds = _check_int("max_rounds", max_rounds, 1)
+    seed = _check_seed(seed)
     th = np.array(theta1, dtype=float).ravel()
     dth = np.array(dtheta1, dtype=float).ravel()
-    idx = np.asarray(index, dtype=np.uint64).ravel()
+    raw = np.asarray(index)
+    if (
+        raw.dtype.kind not in "iu"
+        or raw.size != th.size
+        or dth.size != th.size
+        or (raw.size and raw.min() < 0)
+    ):
+        raise ValueError("theta1, dtheta1 and index must be flat arrays of one length, index integers >= 0")
+    idx = raw.astype(np.uint64).ravel()
     total = np.zeros(th.size, dtype=np.int64)
     alive = np.arange(th.size)
     strides = 0
