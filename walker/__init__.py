@@ -16,7 +16,7 @@ from ._cache_guard import source_hash as source_version
 
 _invalidate_stale_kernels()
 
-from . import frames, grid, linearized, metrics, paper, refine, separatrix
+from . import frames, grid, linearized, metrics, paper, refine, separatrix, terrain
 from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
 from .bifurcation import (
     AttractorSweep,
@@ -73,6 +73,14 @@ from .stride import (
     stride,
 )
 from .sweep import CrisisSweep, crisis_sweep
+from .terrain import (
+    AttractorLifetime,
+    LifetimeMap,
+    TerrainChain,
+    attractor_lifetime,
+    lifetime_map,
+    terrain_chain,
+)
 
 __all__ = [
     "source_version",
@@ -160,4 +168,11 @@ __all__ = [
     "period_doubling_cascade",
     "periodic_orbit",
     "short_period_orbit",
+    "terrain",
+    "AttractorLifetime",
+    "LifetimeMap",
+    "TerrainChain",
+    "attractor_lifetime",
+    "lifetime_map",
+    "terrain_chain",
 ]
