@@ -4,6 +4,7 @@ defaults:
   - walkbasin_schema
   - grid: default
   - dask: local
+  - terrain: default
   - _self_
 
 gamma: 0.011

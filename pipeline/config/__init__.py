@@ -7,7 +7,14 @@ integrator settings) and Hydra/OmegaConf.
 
 from .checks import ConfigError, suggestion
 from .compose import compose, compose_plain, register, shape_error
-from .grids import apply_grid_choice, load_grid, relevant_grid, with_overrides
+from .grids import (
+    apply_grid_choice,
+    load_grid,
+    relevant_grid,
+    terrain_grid,
+    with_overrides,
+    with_terrain_grid,
+)
 from .keys import known_keys, unknown_key_message
 from .presets import CONF_DIR, known_grids, known_presets
 from .schema import (
@@ -29,6 +36,7 @@ from .schema import (
     PreimageConf,
     StepsConf,
     SweepConf,
+    TerrainConf,
     integrator_settings,
 )
 from .validate import schema_fields, to_plain, validate
@@ -52,6 +60,7 @@ __all__ = [
     "ContactConf",
     "MetricsConf",
     "SweepConf",
+    "TerrainConf",
     "FiguresConf",
     "ExperimentConf",
     "compose",
@@ -62,6 +71,8 @@ __all__ = [
     "load_grid",
     "relevant_grid",
     "with_overrides",
+    "terrain_grid",
+    "with_terrain_grid",
     "known_keys",
     "known_grids",
     "known_presets",

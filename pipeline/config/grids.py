@@ -18,6 +18,8 @@ __all__ = [
     "load_grid",
     "with_overrides",
     "grid_choice",
+    "terrain_grid",
+    "with_terrain_grid",
     "apply_grid_choice",
     "relevant_grid",
     "window",
@@ -90,6 +92,22 @@ def apply_grid_choice(cfg: dict, overrides) -> dict:
         cfg = copy.deepcopy(cfg)
         cfg["preimage"].update(shape=small["shape"], chunk=small["chunk"])
     return cfg
+
+
+def terrain_grid(cfg: dict) -> dict:
+    """The grid of the rough-terrain map: ``grid``'s frame and window at ``terrain.map_shape`` and
+    ``terrain.map_chunk``, unrefined."""
+    g = copy.deepcopy(cfg["grid"])
+    g.update(shape=list(cfg["terrain"]["map_shape"]), chunk=list(cfg["terrain"]["map_chunk"]), refine=1)
+    return g
+
+
+def with_terrain_grid(cfg: dict) -> dict:
+    """A copy of the plain config whose ``grid`` is :func:`terrain_grid` (a steps store of the map's
+    own grid, for B beside the map)."""
+    out = copy.deepcopy(cfg)
+    out["grid"] = terrain_grid(cfg)
+    return out
 
 
 def relevant_grid(grid: dict) -> dict:

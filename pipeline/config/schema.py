@@ -38,13 +38,14 @@ __all__ = [
     "ContactConf",
     "MetricsConf",
     "SweepConf",
+    "TerrainConf",
     "FiguresConf",
     "ExperimentConf",
     "Config",
     "integrator_settings",
 ]
 
-TASKS = ("basin", "crisis", "figures", "paper", "metrics-table")
+TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain")
 # Per-gamma data stages of task=basin, in order.
 BASIN_STAGES = ("steps", "attractor", "manifolds", "preimage", "linearized", "contact", "metrics")
 FRAMES = ("rotated", "section")
@@ -399,6 +400,79 @@ class SweepConf:
 
 
 @dataclass
+class TerrainConf:
+    """Rough terrain (task=terrain): every step on its own slope N(gamma, sigma^2), truncated to
+    (0, 0.1) (walker.terrain). Monte Carlo and the Markov chain at each sigma, from the attractor;
+    a map of the steps to fall over a grid of the window at one sigma."""
+
+    sigmas: list[float] = field(
+        default_factory=lambda: [0.0007, 0.001, 0.0015, 0.002, 0.003],
+        metadata=meta(
+            "slope spreads sigma (rad)", ListOf(Number(0.0, 0.05, lo_open=True, what="a slope spread"))
+        ),
+    )
+    walkers: int = field(
+        default=2000,
+        metadata=meta(
+            "Monte Carlo walkers from the attractor per sigma (8 bytes each are kept)", Integer(1, 10**7)
+        ),
+    )
+    n_max: int = field(default=32767, metadata=meta("steps per round of a walk", Integer(1, 32767)))
+    rounds: int = field(
+        default=16,
+        metadata=meta("rounds a walk is continued for (survivors restart from their end)", Integer(1, 64)),
+    )
+    seed: int = field(
+        default=0, metadata=meta("key of the slopes' counter-based stream (Philox)", Integer(0, 2**63 - 1))
+    )
+    chain_cells: int = field(
+        default=256, metadata=meta("Markov chain: cells per axis of its box", Integer(8, 2048))
+    )
+    chain_samples: int = field(
+        default=1, metadata=meta("Markov chain: sample points per cell edge", Integer(1, 8))
+    )
+    chain_slopes: int = field(
+        default=64, metadata=meta("Markov chain: slope quadrature nodes", Integer(4, 1024))
+    )
+    map_sigma: float = field(
+        default=0.001,
+        metadata=meta("sigma of the map (rad)", Number(0.0, 0.05, lo_open=True, what="a slope spread")),
+    )
+    map_walkers: int = field(
+        default=64, metadata=meta("walkers per grid point of the map", Integer(1, 10**5))
+    )
+    map_survive: int = field(
+        default=100, metadata=meta("steps whose survival probability the map gives", Integer(0))
+    )
+    map_n_max: int = field(default=2000, metadata=meta("cap on a walk of the map (steps)", Integer(1, 32767)))
+    map_shape: list[int] = field(
+        default_factory=lambda: [256, 256],
+        metadata=meta("map grid cells [rows, cols] (grid's window)", Pair()),
+    )
+    map_chunk: list[int] = field(
+        default_factory=lambda: [64, 64], metadata=meta("map tile [rows, cols]", Pair())
+    )
+
+    @staticmethod
+    def relations(t: dict, cfg: dict) -> None:
+        if not t["sigmas"]:
+            fail("terrain.sigmas", "a non-empty list of slope spreads", t["sigmas"])
+        _tiling("terrain.map", t["map_shape"], t["map_chunk"])
+        if t["map_survive"] > t["map_n_max"]:
+            fail(
+                "terrain.map_survive",
+                f"an integer in [0, terrain.map_n_max] = [0, {t['map_n_max']}]",
+                t["map_survive"],
+            )
+        if t["map_walkers"] * t["map_chunk"][0] * t["map_chunk"][1] > 2**31:
+            fail(
+                "terrain.map_walkers",
+                "a number of walkers whose tile (map_walkers x map_chunk points) stays below 2^31",
+                t["map_walkers"],
+            )
+
+
+@dataclass
 class FiguresConf:
     dpi: int = field(default=200, metadata=meta("resolution of the PNGs", Integer(10, 2400)))
     formats: list[str] = field(
@@ -450,5 +524,6 @@ class Config:
     contact: ContactConf = field(default_factory=ContactConf)
     metrics: MetricsConf = field(default_factory=MetricsConf)
     sweep: SweepConf = field(default_factory=SweepConf)
+    terrain: TerrainConf = field(default_factory=TerrainConf)
     figures: FiguresConf = field(default_factory=FiguresConf)
     experiment: ExperimentConf = field(default_factory=ExperimentConf)

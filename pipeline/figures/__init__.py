@@ -30,5 +30,6 @@ Variables read, per store (beyond docs/data.md where it is silent):
 
 from .base import FigureSpec, Need, Number, Shown, read, save, show
 from .registry import FIGURES
+from .terrain import terrain_specs
 
-__all__ = ["FIGURES", "FigureSpec", "Need", "Number", "Shown", "read", "save", "show"]
+__all__ = ["FIGURES", "terrain_specs", "FigureSpec", "Need", "Number", "Shown", "read", "save", "show"]

@@ -38,8 +38,8 @@ class Number:
     """A number a figure or the report shows, declared by how it is read from the store it comes
     from: ``how`` is ``"attr:NAME"`` (a root attr), ``"var:NAME"`` (a 0-d variable), ``"mean:NAME"``
     (the fraction of True of a bool variable) or ``"len:NAME"`` (the length of an attr list);
-    ``"complex:NAME"`` (a complex list kept as ``NAME_real``, ``NAME_imag`` attrs) or ``"shape:NAME"``
-    (a variable's shape); ``lower``/``upper`` read the ends of its error bar the same way (or None),
+    ``"complex:NAME"`` (a complex list kept as ``NAME_real``, ``NAME_imag`` attrs), ``"shape:NAME"``
+    (a variable's shape) or ``"item:NAME:INDEX"`` (one element of a variable); ``lower``/``upper`` read the ends of its error bar the same way (or None),
     ``error`` its symmetric error. ``note`` says what it
     is good to (its resolution), ``fmt`` how it is printed. :func:`read` evaluates one on a dataset;
     ``report.json`` records each with its store, so that a test can read it again."""
@@ -62,6 +62,9 @@ def read(ds, how: str):
     if kind == "complex":  # a complex list stored as NAME_real, NAME_imag attrs
         re_, im = ds.attrs.get(f"{name}_real", []), ds.attrs.get(f"{name}_imag", [])
         return [complex(a, b) for a, b in zip(re_, im, strict=True)]
+    if kind == "item":  # "item:NAME:INDEX": one element of a 1-D variable
+        var, _, index = name.rpartition(":")
+        return float(np.asarray(ds[var].values).ravel()[int(index)]) if var in ds.variables else np.nan
     if kind == "shape":
         return [int(n) for n in ds[name].shape] if name in ds.variables else []
     if kind == "attr":

@@ -5,7 +5,7 @@ Adding a stage = one module defining ``STAGE`` + one line below.
 
 from __future__ import annotations
 
-from . import attractor, contact, linearized, manifolds, metrics, preimage, steps, sweep
+from . import attractor, contact, linearized, manifolds, metrics, preimage, steps, sweep, terrain, terrain_map
 from .base import Stage, Tiling
 
 STAGES: dict[str, Stage] = {
@@ -19,6 +19,8 @@ STAGES: dict[str, Stage] = {
         contact,
         metrics,
         sweep,
+        terrain,
+        terrain_map,
     )
 }
 

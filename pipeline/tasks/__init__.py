@@ -7,6 +7,8 @@ figures: the stores the figures need (computing what is missing), then the figur
 paper:   basin over the experiment's gammas and grids, crisis, figures.
 metrics-table: the metrics store for ``gamma`` (or each of ``experiment.gammas``) on ``grid``, then
          ``metrics_table.csv`` / ``.md`` (one row per gamma) in the run directory.
+terrain: rough terrain for ``gamma`` (or each of ``experiment.gammas``): lifetimes over
+         ``terrain.sigmas`` by Monte Carlo and Markov chain, the map, then its figures and report.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from ..engine import Executor, Runner
 from .basin import basin, basin_jobs, crisis, gammas
 from .figures import draw_all
 from .metrics_table import metrics_table
+from .terrain import terrain, terrain_jobs
 
 __all__ = [
     "run_task",
@@ -47,6 +50,8 @@ def derived_configs(cfg: dict) -> list[dict]:
         out += [c for _, c in STAGES["sweep"].inputs(cfg).values()]
     if task in ("figures", "paper"):
         out += [need_config(cfg, n) for spec in FIGURES for n in spec.needs]
+    if task == "terrain":
+        out += [c for _, c in terrain_jobs(cfg)]
     return out
 
 
@@ -124,6 +129,8 @@ def run_task(cfg: dict, run_dir: str) -> Runner:
             metrics_table(runner, cfg, run_dir)
         if task in ("figures", "paper"):
             draw_all(runner, cfg, run_dir)
+        if task == "terrain":
+            terrain(runner, cfg, run_dir)
     finally:
         ex.close()
     return runner

@@ -15,20 +15,23 @@ import time
 
 import numpy as np
 
-from ..config import with_overrides
+from ..config import with_overrides, with_terrain_grid
 from ..engine import Runner
 from ..figures import FIGURES, save, show
 from ..report import write_json, write_report
 from ..store import open_dataset
-from .report_numbers import REPORT_GAMMAS, crisis_numbers, per_gamma_numbers, report_needs
+from .report_numbers import REPORT_GAMMAS, crisis_numbers, per_gamma_numbers
 
-__all__ = ["draw_all", "need_config", "store_grid"]
+__all__ = ["draw_all", "draw_specs", "need_config", "store_grid"]
 
 log = logging.getLogger("pipeline")
 
 
 def need_config(cfg: dict, need) -> dict:
-    """The config that makes the store of one figure need: its gamma and its grid preset."""
+    """The config that makes the store of one figure need: its gamma and its grid (a preset's name,
+    ``"terrain"`` for the rough-terrain map's own grid, None for the config's)."""
+    if need.grid == "terrain":
+        return with_terrain_grid(with_overrides(cfg, need.gamma))
     grid = need.grid if need.grid not in (None, "preimage") else None
     return with_overrides(cfg, need.gamma, grid)
 
@@ -88,9 +91,18 @@ def _titles(fig) -> list[str]:
 
 
 def draw_all(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
-    """Draw every figure (or those in ``figures.only``) into ``<run_dir>/figures``, then write
-    ``report.json`` and ``report.html``."""
+    """Draw every figure of the paper (or those in ``figures.only``) into ``<run_dir>/figures``, then
+    write ``report.json`` and ``report.html`` with the key numbers per slope and of the crisis."""
     only = set(cfg["figures"]["only"])
+    specs = [spec for spec in FIGURES if not only or spec.name in only]
+    per_gamma = {} if only else {f"{g:g}": per_gamma_numbers(g) for g in REPORT_GAMMAS}
+    return draw_specs(runner, cfg, specs, run_dir, per_gamma, {} if only else crisis_numbers())
+
+
+def draw_specs(runner: Runner, cfg: dict, specs, run_dir: str, per_gamma: dict, crisis: dict) -> list[dict]:
+    """Draw ``specs`` into ``<run_dir>/figures`` (computing the stores they need), then write
+    ``report.json`` and ``report.html``: the figures' numbers, ``per_gamma`` (``{gamma: {key:
+    Number}}``) and ``crisis`` (``{key: Number}``), each read from its store."""
     figdir = os.path.join(run_dir, "figures")
     entries, failed, opened = [], [], {}
 
@@ -100,9 +112,11 @@ def draw_all(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
             opened[res.path] = open_dataset(res.path)
         return res.path, opened[res.path]
 
-    for spec in FIGURES:
-        if only and spec.name not in only:
-            continue
+    def record(number):
+        path, ds = open_need(number.need)
+        return _record(number, show(number, {number.need: ds}), path, ds)
+
+    for spec in specs:
         data, paths = {}, {}
         for need in spec.needs:
             paths[need], data[need] = open_need(need)
@@ -127,20 +141,12 @@ def draw_all(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
             }
         )
         log.info("figure     %s: drawn in %.2f s -> %s", spec.name, time.perf_counter() - t0, files[0])
-    report = {"figures": entries, "per gamma": {}, "crisis": {}, "not drawn": failed}
-    if not only:  # the report's own numbers: every slope the paper's figures draw
-        data = {}
-        paths = {}
-        for need in report_needs():
-            paths[need], data[need] = open_need(need)
-        for g in REPORT_GAMMAS:
-            nums = per_gamma_numbers(g)
-            report["per gamma"][f"{g:g}"] = {
-                k: _record(n, show(n, data), paths[n.need], data[n.need]) for k, n in nums.items()
-            }
-        report["crisis"] = {
-            k: _record(n, show(n, data), paths[n.need], data[n.need]) for k, n in crisis_numbers().items()
-        }
+    report = {
+        "figures": entries,
+        "per gamma": {g: {k: record(n) for k, n in row.items()} for g, row in per_gamma.items()},
+        "crisis": {k: record(n) for k, n in crisis.items()},
+        "not drawn": failed,
+    }
     report["stores"] = {
         os.path.basename(r.path): {
             "stage": r.stage,
