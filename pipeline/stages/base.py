@@ -21,7 +21,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-__all__ = ["Stage", "Tiling", "json_float", "scalar_summary"]
+import numpy as np
+
+__all__ = ["Stage", "Tiling", "json_float", "scalar_summary", "var", "pad_rows"]
 
 
 @dataclass(frozen=True)
@@ -99,4 +101,17 @@ def scalar_summary(ds, attrs=()) -> dict:
             val = var.values.item()
             out[name] = bool(val) if isinstance(val, bool) else json_float(val)
     out.update({k: ds.attrs.get(k) for k in attrs if k in ds.attrs})
+    return out
+
+
+def var(dims, values, units: str, long_name: str) -> tuple:
+    """An xarray variable tuple with the ``units`` and ``long_name`` every variable carries."""
+    return (dims, values, {"units": units, "long_name": long_name})
+
+
+def pad_rows(rows, width: int) -> np.ndarray:
+    """Rows of unequal length as one NaN-padded ``(len(rows), width)`` array."""
+    out = np.full((len(rows), width), np.nan)
+    for k, r in enumerate(rows):
+        out[k, : len(r)] = r
     return out

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import integrator_settings, with_overrides
-from .base import Stage
+from .base import Stage, var
 from .contact import CONTACT_RULE, measure
 
 __all__ = ["STAGE", "build", "summary", "sweep_gammas", "distance_indices", "distance_gammas", "extra_inputs"]
@@ -64,9 +64,6 @@ def build(cfg: dict, inputs: dict):
         pts = np.column_stack([att["theta1"].values, att["dtheta1"].values])
         near, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"])
         dist[i], lower[i], grid_dist[i] = c.distance, c.lower, float(near.distance.min())
-
-    def var(dims, values, units, long_name):
-        return (dims, values, {"units": units, "long_name": long_name})
 
     nan = float("nan")
     data = {

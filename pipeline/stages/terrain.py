@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..config import integrator_settings
-from .base import Stage
+from .base import Stage, pad_rows, var
 
 __all__ = ["STAGE", "build", "attractor_of"]
 
@@ -51,81 +51,70 @@ def build(cfg: dict, inputs: dict):
             attractor_lifetime(gamma, sigma, t["walkers"], n_max=t["n_max"], max_rounds=t["rounds"], **kw)
         )
         ch.append(terrain_chain(gamma, sigma, t["chain_cells"], t["chain_samples"], t["chain_slopes"], **kw))
-    n_surv = max(r.survival.n.size for r in mc)
-    n_qsd = max(c.n_states for c in ch)
-
-    def pad(rows, width, fill=np.nan):
-        out = np.full((len(rows), width), fill)
-        for k, r in enumerate(rows):
-            out[k, : len(r)] = r
-        return out
-
+    n_surv, n_qsd = max(r.survival.n.size for r in mc), max(c.n_states for c in ch)
     qsd_xy = [c.chain.grid.samples(c.chain.keys, 1) for c in ch]  # cell centres, (theta1, theta1')
     steps_u, rad = "steps", "rad"
 
-    def v(dims, values, units, long_name):
-        return (dims, values, {"units": units, "long_name": long_name})
-
     data = {
-        "mc_mean": v(
+        "mc_mean": var(
             "sigma", [r.mean for r in mc], steps_u, "mean steps to fall from the attractor (Monte Carlo)"
         ),
-        "mc_sem": v("sigma", [r.sem for r in mc], steps_u, "standard error of mc_mean"),
-        "mc_censored": v("sigma", [r.n_censored for r in mc], "1", "walkers still walking at the cap"),
-        "start_mean": v(
+        "mc_sem": var("sigma", [r.sem for r in mc], steps_u, "standard error of mc_mean"),
+        "mc_censored": var("sigma", [r.n_censored for r in mc], "1", "walkers still walking at the cap"),
+        "start_mean": var(
             ("sigma", "start"),
-            pad([r.start_mean for r in mc], mc[0].starts.shape[0]),
+            pad_rows([r.start_mean for r in mc], mc[0].starts.shape[0]),
             steps_u,
             "mean steps to fall from each start",
         ),
-        "survival": v(
-            ("sigma", "n"), pad([r.survival.p for r in mc], n_surv), "1", "P(steps >= n) (Monte Carlo)"
+        "survival": var(
+            ("sigma", "n"), pad_rows([r.survival.p for r in mc], n_surv), "1", "P(steps >= n) (Monte Carlo)"
         ),
-        "survival_lower": v(
+        "survival_lower": var(
             ("sigma", "n"),
-            pad([r.survival.lower for r in mc], n_surv),
+            pad_rows([r.survival.lower for r in mc], n_surv),
             "1",
             "lower end of its 95 % Wilson interval",
         ),
-        "survival_upper": v(
+        "survival_upper": var(
             ("sigma", "n"),
-            pad([r.survival.upper for r in mc], n_surv),
+            pad_rows([r.survival.upper for r in mc], n_surv),
             "1",
             "upper end of its 95 % Wilson interval",
         ),
-        "chain_mean": v(
+        "chain_mean": var(
             "sigma",
             [float(np.mean(c.mean_point)) for c in ch],
             steps_u,
             "mean steps to fall from the starts (Markov chain)",
         ),
-        "chain_lambda2": v(
+        "chain_lambda2": var(
             "sigma", [c.lambda2 for c in ch], "1", "second eigenvalue of the chain (Perron root of Q)"
         ),
-        "chain_relaxation": v("sigma", [c.relaxation for c in ch], steps_u, "1 / (1 - lambda2)"),
-        "chain_p_escape": v(
+        "chain_relaxation": var("sigma", [c.relaxation for c in ch], steps_u, "1 / (1 - lambda2)"),
+        "chain_p_escape": var(
             "sigma",
             [float(np.max(c.p_escape)) for c in ch],
             "1",
             "largest probability of leaving the chain's box",
         ),
-        "chain_states": v("sigma", [c.n_states for c in ch], "1", "cells the chain kept"),
-        "qsd": v(
+        "chain_states": var("sigma", [c.n_states for c in ch], "1", "cells the chain kept"),
+        "qsd": var(
             ("sigma", "state"),
-            pad([c.solution.qsd for c in ch], n_qsd),
+            pad_rows([c.solution.qsd for c in ch], n_qsd),
             "1",
             "quasi-stationary distribution over the cells",
         ),
-        "qsd_theta1": v(
-            ("sigma", "state"), pad([xy[:, 0] for xy in qsd_xy], n_qsd), rad, "theta1 of the cell centre"
+        "qsd_theta1": var(
+            ("sigma", "state"), pad_rows([xy[:, 0] for xy in qsd_xy], n_qsd), rad, "theta1 of the cell centre"
         ),
-        "qsd_dtheta1": v(
+        "qsd_dtheta1": var(
             ("sigma", "state"),
-            pad([xy[:, 1] for xy in qsd_xy], n_qsd),
+            pad_rows([xy[:, 1] for xy in qsd_xy], n_qsd),
             "rad / sqrt(l/g)",
             "theta1' of the cell centre",
         ),
-        "qsd_cell_area": v(
+        "qsd_cell_area": var(
             "sigma",
             [float(np.prod(c.chain.grid.cell_size)) for c in ch],
             "rad^2 / sqrt(l/g)",
@@ -133,12 +122,12 @@ def build(cfg: dict, inputs: dict):
         ),
     }
     coords = {
-        "sigma": v(
+        "sigma": var(
             "sigma", np.asarray(t["sigmas"], dtype=float), rad, "standard deviation of the per-step slope"
         ),
-        "n": v("n", np.arange(n_surv), steps_u, "steps taken"),
-        "start_theta1": v("start", mc[0].starts[:, 0], rad, "theta1 of the start"),
-        "start_dtheta1": v("start", mc[0].starts[:, 1], "rad / sqrt(l/g)", "theta1' of the start"),
+        "n": var("n", np.arange(n_surv), steps_u, "steps taken"),
+        "start_theta1": var("start", mc[0].starts[:, 0], rad, "theta1 of the start"),
+        "start_dtheta1": var("start", mc[0].starts[:, 1], "rad / sqrt(l/g)", "theta1' of the start"),
     }
     attrs = {
         "model": "step k on a slope N(gamma, sigma^2) truncated to (0, 0.1) by redrawing; the state carried "
