@@ -32,6 +32,8 @@ from .base import (
 
 __all__ = ["terrain_specs"]
 
+MASS = 0.999  # the quasi-stationary density is drawn on the cells that hold this much of it
+
 
 def _colors(n):
     return [colormaps["viridis"](0.85 * i / max(n - 1, 1)) for i in range(n)]
@@ -216,18 +218,17 @@ def _qsd(gamma, k, sigma):
         ok = np.isfinite(q) & (q > 0)
         x, y = to_frame(ds["qsd_theta1"].values[k][ok], ds["qsd_dtheta1"].values[k][ok], frame)
         density = q[ok] / float(ds["qsd_cell_area"].values[k])
-        order = np.argsort(density)
-        sc = ax.scatter(
-            x[order],
-            y[order],
-            c=density[order],
-            s=2,
-            cmap=ListedColormap(colormaps["Blues"](np.linspace(0.35, 1, 256))),
-            norm=LogNorm(),
-            linewidths=0,
-            zorder=5,
+        # the cells that carry 99.9 % of the mass, densest drawn last (the rest: the chain's far tail)
+        order = np.argsort(density)[::-1]
+        keep = order[: int(np.searchsorted(np.cumsum(q[ok][order]) / q[ok].sum(), MASS)) + 1][::-1]
+        top = float(density.max())
+        norm = LogNorm(vmin=top * 1e-3, vmax=top)
+        cmap = ListedColormap(colormaps["Blues"](np.linspace(0.35, 1, 256)))
+        dens = np.maximum(density[keep], norm.vmin)
+        sc = ax.scatter(x[keep], y[keep], c=dens, s=3, cmap=cmap, norm=norm, linewidths=0, zorder=5)
+        fig.colorbar(
+            sc, ax=ax, label=f"quasi-stationary density (per unit area; cells holding {MASS:.1%} of it)"
         )
-        fig.colorbar(sc, ax=ax, label="quasi-stationary density (per unit area of T(H))")
         set_window(ax, grid_window(st), frame)
         ax.set_title(
             rf"$\gamma = {gamma:g}$, $\sigma$ = {shown['sigma'].text}: quasi-stationary density; "
@@ -239,7 +240,8 @@ def _qsd(gamma, k, sigma):
     caption = (
         f"Rough terrain at gamma = {gamma:g}, sigma = {sigma:g}: where a walker that has not fallen yet is "
         "found after many steps -- the quasi-stationary distribution of the cell Markov chain (blue, per "
-        "unit area), over D (light red) and B (dark red); it decays at the rate lambda2 per step."
+        "unit area, on the cells that hold 99.9 % of it, three decades of colour), over D (light red) and B "
+        "(dark red); the surviving mass decays at the rate lambda2 per step."
     )
     return FigureSpec(f"terrain_qsd_gamma{gamma:g}", caption, (ter, steps), draw, numbers)
 
