@@ -1,4 +1,4 @@
-# walkbasin: main configuration. The schema (types, defaults, range checks) is pipeline/config/schema.py;
+# walkbasin: main configuration. The schema (types, defaults, range checks) is pipeline/config/schema/;
 # this file picks the group defaults. Every key is documented in docs/configuration.md.
 defaults:
   - walkbasin_schema
@@ -24,9 +24,10 @@ hydra:
       walkbasin: the basin of attraction of passive dynamic walking (Obayashi et al.), stage by stage.
 
       python -m pipeline [key=value ...] [--multirun]   (docs/configuration.md documents every key)
-      task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table
+      task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table | terrain
     footer: |
       Examples: python -m pipeline grid=smoke
                 python -m pipeline gamma=0.016,0.0178,0.019 --multirun
                 python -m pipeline +experiment=paper
+                python -m pipeline +experiment=terrain
       --cfg job prints the composed config without running; --hydra-help shows Hydra's own options.

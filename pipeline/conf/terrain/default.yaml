@@ -1,2 +1,2 @@
-# Rough terrain at the schema's defaults (pipeline/config/schema.py, TerrainConf; docs/terrain.md).
+# Rough terrain at the schema's defaults (pipeline/config/schema/analysis.py, TerrainConf; docs/terrain.md).
 {}

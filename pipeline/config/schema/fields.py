@@ -1,0 +1,31 @@
+"""What every schema section shares: field metadata, the slope check and the size limits of a tiling."""
+
+from __future__ import annotations
+
+from ..checks import Number, fail
+
+__all__ = ["MAX_POINTS", "MAX_TILES", "SLOPE", "meta", "check_tiling"]
+
+# Sizes beyond these are mistakes, not experiments: the 2-D coordinates alone of 8192^2 points take
+# 1 GiB, and every tile is one dask task and one file per variable.
+MAX_POINTS = 8192 * 8192
+MAX_TILES = 65536
+SLOPE = Number(0.0, 0.1, lo_open=True, hi_open=True, what="a finite slope")
+
+
+def meta(doc: str, check) -> dict:
+    """Field metadata: ``doc`` (what the key is) and ``check`` (what it allows)."""
+    return {"doc": doc, "check": check}
+
+
+def check_tiling(prefix: str, shape, chunk) -> None:
+    """Refuse a ``prefix.shape`` of more than :data:`MAX_POINTS` points, or a ``prefix.chunk`` that does
+    not divide it exactly or gives more than :data:`MAX_TILES` tiles (raises ``ConfigError``)."""
+    rows, cols = shape
+    if rows * cols > MAX_POINTS:
+        fail(f"{prefix}.shape", f"[rows, cols] of positive integers with rows * cols <= {MAX_POINTS}", shape)
+    crow, ccol = chunk
+    if crow > rows or ccol > cols or rows % crow or cols % ccol:
+        fail(f"{prefix}.chunk", f"[rows, cols] dividing {prefix}.shape {[rows, cols]} exactly", [crow, ccol])
+    if (rows // crow) * (cols // ccol) > MAX_TILES:
+        fail(f"{prefix}.chunk", f"[rows, cols] giving at most {MAX_TILES} tiles", [crow, ccol])
