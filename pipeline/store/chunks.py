@@ -4,9 +4,9 @@ one batch.
 
 Why not through zarr's array API: a tile is exactly one chunk of every variable, so the indexing,
 partial-chunk merging and per-array object creation that ``Array.setitem`` does buys nothing here,
-and it was most of a tile's cost beyond its kernel (``benchmarks/grid.py --tile-overhead``). What
-is written is the format's own: zarr reads these chunks as its own (tests/test_store.py checks
-the decoded values against zarr's writes).
+and it was most of a tile's cost beyond its kernel (``benchmarks/grid.py``, the per-tile cost). What
+is written is the format's own: zarr reads these chunks as its own (tests/test_store.py reads the
+tiles back through it).
 """
 
 from __future__ import annotations
