@@ -18,6 +18,8 @@ nav:
   - Caching and reliability: caching.md
   - Clusters and object stores: clusters.md
   - Metrics over the slopes: metrics.md
+  - Figures and the report: figures.md
+  - Rough terrain: terrain.md
   - Benchmarks: benchmarks.md
   - Developers: developers.md
   - API reference: api.md

@@ -1,8 +1,9 @@
 """Figures of the paper and beyond, drawn from stored results only (matplotlib, Agg; never computes).
 
 ``FIGURES`` lists :class:`FigureSpec` objects: ``name`` (file stem), ``caption``, ``needs`` (a tuple of
-:class:`Need` ``(stage, gamma, grid)``) and ``draw(data) -> Figure`` where ``data`` maps each Need to an
-opened ``xarray.Dataset``. ``save(fig, outdir, name)`` writes PNG and PDF.
+:class:`Need` ``(stage, gamma, grid)``), ``numbers`` (key -> :class:`Number`) and
+``draw(data, shown) -> Figure`` where ``data`` maps each Need to an opened ``xarray.Dataset`` and
+``shown`` each number's key to its :class:`Shown`. ``save(fig, outdir, name)`` writes PNG and PDF.
 
 Variables read, per store (beyond docs/data.md where it is silent):
 
