@@ -4,6 +4,8 @@
 - :mod:`~pipeline.store.keys`: the key a store is cached under (what it was computed from);
 - :mod:`~pipeline.store.provenance`: the attrs every store carries;
 - :mod:`~pipeline.store.checksums`: what was written, and damage found by re-hashing;
+- :mod:`~pipeline.store.metadata`: the seals of a store's metadata, root attrs and summary;
+- :mod:`~pipeline.store.chunks`: a tile's chunks encoded and written directly;
 - :mod:`~pipeline.store.lock`: one writer per store;
 - :mod:`~pipeline.store.write`: template, tiles, completion, whole stores;
 - :mod:`~pipeline.store.read`: attrs, variables, a store's state, opening it checked;
