@@ -24,7 +24,7 @@ hydra:
       walkbasin: the basin of attraction of passive dynamic walking (Obayashi et al.), stage by stage.
 
       python -m pipeline [key=value ...] [--multirun]   (docs/configuration.md documents every key)
-      task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table
+      task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table | terrain
     footer: |
       Examples: python -m pipeline grid=smoke
                 python -m pipeline gamma=0.016,0.0178,0.019 --multirun
