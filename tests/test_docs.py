@@ -1,6 +1,7 @@
 """The documentation against the code: the generated configuration table, the README's size and
-set-up commands, relative links, the pages of the site, and the README's Python snippets (run as
-written, after the command the README says to run first)."""
+set-up commands, relative links, the pages of the site (every one in the nav), every figure and
+every store documented, and the README's Python snippets (run as written, after the command the
+README says to run first)."""
 
 from __future__ import annotations
 
@@ -78,6 +79,37 @@ def test_the_site_lists_pages_that_exist_and_renders_modules_that_import():
     for page in PAGES:
         for name in re.findall(r"^::: ([\w.]+)", read(page), flags=re.M):
             importlib.import_module(name)  # an API page naming a module that moved fails here
+
+
+def test_every_page_is_in_the_nav():
+    import yaml
+
+    with open(os.path.join(ROOT, "mkdocs.yml")) as fh:
+        listed = {next(iter(entry.values())) for entry in yaml.safe_load(fh)["nav"]}
+    missing = sorted(os.path.basename(p) for p in PAGES if os.path.basename(p) not in listed)
+    assert not missing, f"docs pages not in mkdocs.yml's nav: {missing}"
+
+
+def test_every_figure_is_on_the_figures_page():
+    """Each figure of pipeline.figures.FIGURES and of task=terrain is named on docs/figures.md (the
+    terrain figures of one slope as ``terrain_map_gamma<g>``)."""
+    from pipeline.figures import FIGURES, terrain_specs
+
+    page = read(os.path.join(DOCS, "figures.md"))
+    names = [spec.name for spec in FIGURES]
+    names += [
+        re.sub(r"gamma[0-9.]+$", "gamma<g>", spec.name) for spec in terrain_specs([0.011], [0.001], 0.001)
+    ]
+    missing = [n for n in names if f"`{n}`" not in page]
+    assert not missing, f"docs/figures.md does not describe the figures {missing}"
+
+
+def test_every_store_is_in_the_data_contract():
+    from pipeline.stages import STAGES
+
+    page = read(os.path.join(DOCS, "data.md"))
+    missing = [name for name in STAGES if not re.search(rf"^## {re.escape(name)} \(", page, flags=re.M)]
+    assert not missing, f"docs/data.md has no section for the stores of {missing}"
 
 
 @pytest.mark.parametrize("path", [README, *PAGES], ids=os.path.basename)
