@@ -57,6 +57,8 @@ def command(stage: str, gamma: float | None = None, overrides=()) -> str:
         ov.append(f"stages=[{stage}]")
     elif stage == "sweep" and "task" not in keys:
         ov.append("task=crisis")
+    elif stage in ("terrain", "terrain_map") and "task" not in keys:
+        ov.append("task=terrain")
     # quoted where a shell would expand: zsh (macOS's default) refuses an unmatched `[steps]` glob
     return " ".join(["python -m pipeline", *(shlex.quote(o) for o in ov)])
 

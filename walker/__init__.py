@@ -3,12 +3,16 @@
 Pure numerics on arrays (numpy, scipy, numba; no IO, no dask, no plotting). One module per concept:
 :mod:`~walker.model` (equations, jump T, energy, W^cs), :mod:`~walker.frames` (section and rotated
 coordinates), :mod:`~walker.grid` (grids of starting points), :mod:`~walker.integrate` (Taylor
-integrator, heelstrike location), :mod:`~walker.stride` (S and step counting), :mod:`~walker.capture`,
+integrator, heelstrike location), :mod:`~walker.events` (heelstrike location on one integrator step),
+:mod:`~walker.stride` (S and step counting), :mod:`~walker.lanes` and :mod:`~walker.simd` (the
+stride kernel across SIMD lanes), :mod:`~walker.noise` and :mod:`~walker.philox` (strides on a
+rough slope, counter-based random slopes), :mod:`~walker.capture`,
 :mod:`~walker.capture_regions`, :mod:`~walker.capture_plan` (early capture), :mod:`~walker.refine`
 (boundary refinement of a tile), :mod:`~walker.orbits`, :mod:`~walker.doubling`,
 :mod:`~walker.attractor`, :mod:`~walker.bifurcation`, :mod:`~walker.sweep` (the crisis sweep),
 :mod:`~walker.separatrix`, :mod:`~walker.linearized`, :mod:`~walker.metrics` (areas, uncertainty
-exponent, entropies, widths, distances), :mod:`~walker.paper` (the paper's windows).
+exponent, entropies, widths, distances, contact), :mod:`~walker.terrain` (lifetimes on rough
+terrain: Monte Carlo and the cell Markov chain), :mod:`~walker.paper` (the paper's windows).
 """
 
 from ._cache_guard import invalidate_stale_kernels as _invalidate_stale_kernels

@@ -127,12 +127,16 @@ def _parameters_spec():
         return fig
 
     numbers = {f"gamma_{i}": _gamma(m) for i, m in enumerate(mains)}
+    numbers |= {
+        f"cells_{i}": Number("cells [rows, cols] of the steps store drawn", m, "shape:steps", "1")
+        for i, m in enumerate(mains)
+    }
     caption = (
         "Fig. 8. Dependence on the slope: gamma = 0.016 for A and B, 0.0178 for C and D, 0.019 for E and F. "
         "A, C, E: the domain D (light red), the basin B (dark red), W^cs cap T(H) (green) and the attractor "
         "(black: its periodic points, or fine translucent dots of the chaotic attractor at 0.019 so that B "
         "shows under them). B, D, F: D and the inverse images S^-1(D) (orange) and S^-2(D) (blue). Rotated "
-        "frame, each from its own 2048^2 steps store."
+        "frame, each from its own steps store (the report lists its cells)."
     )
     return FigureSpec("fig08_parameters", caption, (*mains, *mans, *atts), draw, numbers)
 

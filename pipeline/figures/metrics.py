@@ -25,7 +25,8 @@ ALPHAS = {
         n,
         "var:alpha",
         "1",
-        note="least squares on the largest linear region of log f (metrics.alpha_fit); +- alpha_stderr",
+        note="least squares on the largest linear region of log f (metrics.alpha_fit)",
+        error="var:alpha_stderr",
         fmt=".3f",
     )
     for g, n in zip(METRICS_GAMMAS, NEEDS, strict=True)
