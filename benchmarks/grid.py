@@ -303,7 +303,9 @@ def main(argv=None):
     title = f"cores: {os.cpu_count()}, gamma={GAMMA}, rotated window, tiles <= {args.chunk}^2 (>= 16 tiles)"
     print(title)
     print(fixed_width(HEADER))
-    runs = [(200, s) for s in args.sizes] + [(n, min(args.sizes)) for n in args.n_max if n != 200 and args.sizes]
+    runs = [(200, s) for s in args.sizes] + [
+        (n, min(args.sizes)) for n in args.n_max if n != 200 and args.sizes
+    ]
     parts = []
     if args.job:
         parts.append(
