@@ -6,11 +6,12 @@
 
 *Main job*: ``python -m pipeline`` (every data stage at gamma = 0.011) on the default 512^2 grid and at
 1024^2 (``'grid.shape=[1024,1024]' 'grid.chunk=[256,256]'``), each in a fresh output root with numba's
-cache warm: wall time and the child's peak RSS. *Tile cost beyond its kernel*: for every 128^2 tile
-of a 1024^2 steps store, the stage's tile (its kernel plus assembling the dataset) less the kernel
-alone on the same points, plus writing the tile into the store; the template and completion once
-per store. *Refined 4096^2*: the steps stage alone (``grid.refine=8``, tiles of 512^2) in a child
-process: wall time and peak RSS.
+cache warm: wall time and the child's peak RSS. *Start-up*: importing walker and the CLI, ``--help``,
+and the default job again once every store is made (its fixed cost). *Tile cost beyond its kernel*:
+for every 128^2 tile of a 1024^2 steps store, the stage's tile (its kernel plus assembling the
+dataset) less the kernel alone on the same points, plus writing the tile into the store; the
+template and completion once per store. *Refined 4096^2*: the steps stage alone (``grid.refine=8``,
+tiles of 512^2) in a child process: wall time and peak RSS.
 
 gamma = 0.011 in the rotated window (u in [-0.04, 0.02], v in [0.2, 1]). For each size it prints the
 wall time and points/s of the steps stage run by the pipeline (dask threads, cores + 1, tiles of
@@ -168,13 +169,16 @@ def fixed_width(cells) -> str:
     return line + ("" if len(cells) <= len(WIDTHS) or cells[len(WIDTHS)] == "yes" else "  " + cells[-1])
 
 
-def child_run(args, root) -> tuple[float, float]:
-    """``(wall seconds, peak RSS MiB)`` of ``python -m pipeline *args`` in a child process."""
+def child_run(args, root, cmd=None) -> tuple[float, float]:
+    """``(wall seconds, peak RSS MiB)`` of ``python -m pipeline *args`` (or of ``cmd``) in a child
+    process."""
     import subprocess
     import sys
 
     env = dict(os.environ, MPLBACKEND="Agg")
-    cmd = [sys.executable, "-m", "pipeline", *args, f"output.root={root}/out", f"hydra.run.dir={root}/run"]
+    if cmd is None:
+        where = [f"output.root={root}/out", f"hydra.run.dir={root}/run"]
+        cmd = [sys.executable, "-m", "pipeline", *args, *where]
     t0 = time.perf_counter()
     proc = subprocess.Popen(
         cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
@@ -203,6 +207,26 @@ def main_job_rows() -> list:
             wall, peak = child_run(args, root)
         rows.append([label, f"{wall:.1f}", f"{peak:.0f}"])
         print("main job", *rows[-1], flush=True)
+    return rows
+
+
+def startup_rows(repeats=3) -> list:
+    """The fixed cost of a run, best of ``repeats``: importing walker and the CLI, ``--help``, and
+    the default job with every store already made (compose, check, open and verify seven stores)."""
+    import sys
+
+    rows = []
+    with tempfile.TemporaryDirectory() as root:
+        child_run([], root)  # make the seven stores once
+        for label, cmd in (
+            ("import walker", [sys.executable, "-c", "import walker"]),
+            ("import pipeline.cli", [sys.executable, "-c", "import pipeline.cli"]),
+            ("python -m pipeline --help", [sys.executable, "-m", "pipeline", "--help"]),
+            ("python -m pipeline, every store cached", None),
+        ):
+            wall = min(child_run([], root, cmd)[0] for _ in range(repeats))
+            rows.append([label, f"{wall:.2f}"])
+            print("start-up", *rows[-1], flush=True)
     return rows
 
 
@@ -278,7 +302,7 @@ def refined_rows(size=4096) -> list:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sizes", type=int, nargs="*", default=[256, 512, 1024])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[256, 512, 1024, 2048])
     ap.add_argument(
         "--n-max", type=int, nargs="*", default=[50, 100], help="n_max values at the smallest size"
     )
@@ -311,6 +335,10 @@ def main(argv=None):
         parts.append(
             "**Main job** (`python -m pipeline`, every data stage, gamma = 0.011; numba's cache warm):\n\n"
             + markdown_table(("grid", "wall s", "peak MiB"), main_job_rows())
+        )
+        parts.append(
+            "**Start-up** (a child process each, best of 3; the last row is the default job's fixed cost):"
+            "\n\n" + markdown_table(("command", "wall s"), startup_rows())
         )
     if args.tiles:
         trows, t_tmpl, t_done = tile_rows()
