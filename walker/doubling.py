@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .orbits import (
     _CONT_STEP_SHORT,
@@ -124,6 +123,8 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
             f"no multiplier crossing -1 for period {period} on [{gamma_lo}, {gamma_hi}]: "
             f"1 + tr + det = {f_lo:.3e}, {f_hi:.3e}"
         )
+    from scipy.optimize import brentq  # imported when needed: see walker.terrain.slopes
+
     g = brentq(lambda x: flip_function(follow(x)), gamma_lo, gamma_hi, xtol=xtol, rtol=1e-15)
     at = follow(g)
     vals, vecs = np.linalg.eig(at.jacobian)

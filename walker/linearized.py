@@ -23,7 +23,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = [
     "LinearizedSolution",
@@ -130,6 +129,8 @@ def _solve_one(C1, C2, gamma, delta_max, scan):
     # A bracket must have theta1(-Delta) > 0 at its right end at least (condition start_3); the
     # root found is checked again below, since theta1(-Delta) may change sign inside the bracket.
     cand = np.nonzero((np.sign(f[:-1]) != np.sign(f[1:])) & (th[1:] > 0))[0]
+    from scipy.optimize import brentq  # imported when needed: see walker.terrain.slopes
+
     for i in cand:
         lo, hi = grid[i], grid[i + 1]
         if f[i] == 0.0:

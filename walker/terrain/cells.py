@@ -36,11 +36,12 @@ and ``pi m = lambda2 / (1 - lambda2)`` (checked in the tests).
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+
+if TYPE_CHECKING:  # scipy.sparse is imported where it is used: see walker.terrain.slopes
+    import scipy.sparse as sp
 
 __all__ = ["CellGrid", "CellChain", "ChainSolution", "build_cell_chain", "solve_chain", "mean_steps_at"]
 
@@ -177,6 +178,8 @@ def build_cell_chain(step, grid, starts, nodes, weights, m, *, max_states=2_000_
 
     **Returns** a :class:`CellChain`.
     """
+    import scipy.sparse as sp
+
     if isinstance(m, (bool, np.bool_)) or not isinstance(m, (int, np.integer)) or m < 1:
         raise ValueError(f"m must be an integer >= 1, got {m!r}")
     m_pts = int(m) ** len(grid.shape)
@@ -250,6 +253,9 @@ def _solver(q, direct_max):
     for a 33 000-state chain of the walker, docs/terrain.md); GMRES needs a few dozen iterations
     because ``I - Q`` is an M-matrix with ``||Q|| <= 1`` (its iterations converge like the
     lifetime's decay)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
     n = q.shape[0]
     a = sp.identity(n, format="csr") - q
     if n <= direct_max:
@@ -268,6 +274,8 @@ def _solver(q, direct_max):
 
 def _perron(q):
     """Perron root of ``q`` and its left eigenvector (module docstring)."""
+    import scipy.sparse.linalg as spla
+
     n = q.shape[0]
     if n <= 2:
         w, v = np.linalg.eig(q.toarray().T)

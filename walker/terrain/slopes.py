@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.stats import truncnorm
 
 __all__ = ["SLOPE_MIN", "SLOPE_MAX", "check_sigma", "slope_quadrature", "draw_slopes", "normal_quadrature"]
 
@@ -82,6 +81,10 @@ def normal_quadrature(mean, sd, n, n_sub=1, lo=-math.inf, hi=math.inf, *, width=
         raise ValueError(f"width must be > 0, got {width!r}")
     if sd == 0.0:
         return np.full((n_sub, 1), mean), np.array([1.0])
+    # imported here, as scipy.optimize in walker.linearized: every CLI call imports walker, most
+    # never need scipy.stats, and it is slow to import
+    from scipy.stats import truncnorm
+
     law = truncnorm((lo - mean) / sd, (hi - mean) / sd, loc=mean, scale=sd)
     a, b = max(lo, mean - width * sd), min(hi, mean + width * sd)
     edges = a + (b - a) * np.arange(n + 1) / n
