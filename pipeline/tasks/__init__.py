@@ -17,9 +17,11 @@ from ..config import ConfigError, validate, with_overrides
 from ..config.checks import fail, suggestion
 from ..engine import Executor, Runner
 from .basin import basin, basin_jobs, crisis, gammas
-from .figures import draw_all
 from .metrics_table import metrics_table
-from .terrain import terrain, terrain_jobs
+
+# The tasks that draw (pipeline.tasks.figures, pipeline.tasks.terrain) are imported when a task
+# needs them: they import matplotlib, which every other run (task=basin, --help, a config error)
+# would pay for at start-up.
 
 __all__ = [
     "run_task",
@@ -28,7 +30,6 @@ __all__ = [
     "basin",
     "basin_jobs",
     "crisis",
-    "draw_all",
     "gammas",
     "metrics_table",
 ]
@@ -51,21 +52,28 @@ def derived_configs(cfg: dict) -> list[dict]:
     if task in ("figures", "paper"):
         out += [need_config(cfg, n) for spec in FIGURES for n in spec.needs]
     if task == "terrain":
+        from .terrain import terrain_jobs
+
         out += [c for _, c in terrain_jobs(cfg)]
     return out
+
+
+def _check_figure_names(only) -> None:
+    from ..figures import FIGURES
+
+    names = [spec.name for spec in FIGURES]
+    for name in only:
+        if name not in names:
+            allowed = "names of pipeline.figures.FIGURES: " + " | ".join(names) + suggestion(name, names)
+            fail("figures.only", allowed, name)
 
 
 def check_plan(cfg: dict) -> None:
     """What the config check cannot know below this layer, before anything is written:
     ``figures.only`` names figures that exist, and every config the task derives (other slopes and
     grid presets) is valid too. :class:`~pipeline.config.ConfigError` (one line) otherwise."""
-    from ..figures import FIGURES
-
-    names = [spec.name for spec in FIGURES]
-    for name in cfg["figures"]["only"]:
-        if name not in names:
-            allowed = "names of pipeline.figures.FIGURES: " + " | ".join(names) + suggestion(name, names)
-            fail("figures.only", allowed, name)
+    if cfg["figures"]["only"]:
+        _check_figure_names(cfg["figures"]["only"])
     seen = set()
     for c in derived_configs(cfg):
         tag = (c["gamma"], repr(c["grid"]))
@@ -128,8 +136,12 @@ def run_task(cfg: dict, run_dir: str) -> Runner:
         if task == "metrics-table":
             metrics_table(runner, cfg, run_dir)
         if task in ("figures", "paper"):
+            from .figures import draw_all
+
             draw_all(runner, cfg, run_dir)
         if task == "terrain":
+            from .terrain import terrain
+
             terrain(runner, cfg, run_dir)
     finally:
         ex.close()
