@@ -4,12 +4,14 @@ One level of parallelism: each task runs a serial, GIL-releasing numba kernel
 (``walker.count_steps_serial``), and the threads (or the cluster's workers) run tasks side by side.
 Locally there is one thread more than cores: while a task writes its tile (waiting on zarr's I/O
 thread) the others keep every core computing (``benchmarks/grid.py --threads`` measures it).
-A progress bar shows on stages that take longer than a second.
+A progress bar shows on stages that take longer than a second when the output is a terminal
+(``progress=None``); a log or a batch job gets the stage lines alone.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 
 __all__ = ["Executor", "ClusterError"]
 
@@ -26,10 +28,10 @@ class Executor:
     :meth:`close`.
     """
 
-    def __init__(self, address: str = "", num_workers: int = 0, progress: bool = True):
+    def __init__(self, address: str = "", num_workers: int = 0, progress: bool | None = None):
         self.address = address
         self.num_workers = num_workers or (os.cpu_count() or 1) + 1
-        self.progress = progress
+        self.progress = sys.stdout.isatty() if progress is None else progress
         self._client = None
 
     @property
