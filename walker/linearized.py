@@ -24,6 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._checks import gamma as _check_gamma
+
 __all__ = [
     "LinearizedSolution",
     "DELTA_MAX",
@@ -174,9 +176,7 @@ def solve(C1, C2, gamma, *, delta_max=DELTA_MAX, scan=DELTA_SCAN):
     (and where C1 or C2 is NaN). Raises ``ValueError`` for a slope outside (0, 0.1) or ``delta_max``,
     ``scan`` not positive finite numbers with ``scan <= delta_max``.
     """
-    g = float(gamma)
-    if not (math.isfinite(g) and 0.0 < g < 0.1):
-        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
+    g = _check_gamma(gamma)
     dm, sc = float(delta_max), float(scan)
     if not (math.isfinite(dm) and math.isfinite(sc) and 0.0 < sc <= dm <= 700.0 and dm / sc <= 1e6):
         raise ValueError(

@@ -39,6 +39,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._checks import seed as _check_seed
+from ._checks import sigma as _check_sigma
 from .capture import NO_CAPTURE
 from .integrate import FALL_NONE, WS_COLS, WS_ROWS
 from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
@@ -53,8 +55,6 @@ __all__ = [
     "noisy_count_steps",
     "noisy_count_steps_serial",
 ]
-
-_SIGMA_MAX = 1.0
 
 
 @njit(cache=True, nogil=True)
@@ -103,21 +103,6 @@ def _noisy_parallel(
             o_th[i] = a
             o_dth[i] = b
             o_f[i] = f
-
-
-def _check_sigma(sigma):
-    if isinstance(sigma, (bool, np.bool_)) or not isinstance(sigma, (int, float, np.integer, np.floating)):
-        raise ValueError(f"sigma must be a real number in [0, {_SIGMA_MAX:g}], got {sigma!r}")
-    s = float(sigma)
-    if not (math.isfinite(s) and 0.0 <= s <= _SIGMA_MAX):
-        raise ValueError(f"sigma must be finite and in [0, {_SIGMA_MAX:g}], got {sigma!r}")
-    return s
-
-
-def _check_seed(seed):
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
-    return np.uint64(int(seed))
 
 
 def _stream_index(shape, index_offset, start_index):

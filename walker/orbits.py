@@ -31,14 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._checks import integer as _check_int
 from .stride import _check_gamma, stride
-
-
-def _check_int(name, value, lo):
-    """``value`` as an int >= ``lo`` (bools and non-integral numbers refused): ``ValueError``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
-    return int(value)
 
 
 def _check_positive(name, value):

@@ -14,6 +14,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from ._checks import SLOPE_MAX, SLOPE_MIN
+
 __all__ = ["MAX_ATTEMPTS", "philox4x64", "slope_draw"]
 
 MAX_ATTEMPTS = 1 << 20
@@ -74,6 +76,6 @@ def slope_draw(gamma, sigma, key, index, step):
         u1 = float((w0 >> _U11) + _ONE) * _TWO_M53
         u2 = float(w1 >> _U11) * _TWO_M53
         g = gamma + sigma * (math.sqrt(-2.0 * math.log(u1)) * math.cos(_TWO_PI * u2))
-        if 0.0 < g < 0.1:
+        if SLOPE_MIN < g < SLOPE_MAX:
             return g
     return gamma

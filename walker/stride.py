@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from ._checks import gamma as _check_gamma
+from ._checks import n_max as _check_n_max
 from .capture import NO_CAPTURE, CaptureIndex, capture_index, captured
 from .integrate import (
     DEFAULT_DT_SCAN,
@@ -91,23 +93,6 @@ def _settings(settings, t_max):
     if t_max is not None:
         s = IntegratorSettings(s.order, s.tol, s.h_max, float(t_max), s.dt_scan)
     return s
-
-
-def _check_gamma(gamma):
-    if isinstance(gamma, (bool, np.bool_)) or not isinstance(gamma, (int, float, np.integer, np.floating)):
-        raise ValueError(f"gamma must be a real number in (0, 0.1), got {gamma!r}")
-    g = float(gamma)
-    if not (math.isfinite(g) and 0.0 < g < 0.1):
-        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
-    return g
-
-
-def _check_n_max(n_max):
-    if isinstance(n_max, (bool, np.bool_)) or not (
-        isinstance(n_max, (int, np.integer)) and 1 <= n_max <= 32767
-    ):
-        raise ValueError(f"n_max must be an integer in [1, 32767], got {n_max!r}")
-    return int(n_max)
 
 
 def _check_points(theta1, dtheta1):

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import gamma as _check_gamma
+from ..frames import check_frame as _check_frame
 from ..model import wcs
-from ._grid import _cell_area, _check_frame, _check_grid, _section_coords
+from ._grid import _cell_area, _check_grid, _section_coords
 
 __all__ = ["width_profile"]
 
@@ -26,12 +28,10 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     no cell of the set), ``offset_min``, ``offset_max``, ``count``, ``clipped``.
     """
     _check_frame(frame)
+    g = _check_gamma(gamma)
     if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
         raise ValueError(f"n_bins must be an integer >= 1, got {n_bins!r}")
-    if not (np.isfinite(gamma) and 0.0 < gamma < 0.1):
-        raise ValueError(f"gamma must be a finite slope in (0, 0.1), got {gamma!r}")
     mask = _check_grid(mask, x, y).astype(bool)
-    g = float(gamma)
     T1, D1 = _section_coords(x, y, frame)
     if theta1_range is None:
         theta1_range = (float(T1.min()), float(T1.max()))

@@ -24,12 +24,12 @@ one node set per sample point); a fall of any cause goes to the absorbing *falle
 
 from __future__ import annotations
 
-import math
 import time
 from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
 from ..attractor import attractor as _attractor
 from ..orbits import _check_int
 from ..stride import _check_gamma, stride
@@ -137,9 +137,7 @@ def chain_region(
     shape = (int(cells), int(cells)) if np.ndim(cells) == 0 else tuple(int(c) for c in cells)
     if len(shape) != 2 or min(shape) < 1:
         raise ValueError(f"cells must be an integer >= 1 or a pair of them, got {cells!r}")
-    if isinstance(pad, (bool, np.bool_)) or not isinstance(pad, (int, float, np.integer, np.floating)):
-        raise ValueError(f"pad must be a finite number >= 0, got {pad!r}")
-    if not (math.isfinite(pad) and pad >= 0):
+    if _checks.real("pad", pad) < 0:
         raise ValueError(f"pad must be a finite number >= 0, got {pad!r}")
     cloud, strides = _pilot(gamma, sigma, starts, pilot_walkers, pilot_steps, seed, settings)
     origin = cloud.mean(axis=0)

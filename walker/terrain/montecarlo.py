@@ -32,6 +32,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
+from .._checks import N_MAX
 from ..noise import noisy_count_steps
 from ..orbits import _check_int
 from ..stride import _check_gamma
@@ -50,7 +52,6 @@ __all__ = [
     "lifetime_map",
 ]
 
-N_MAX = 32767  # the noisy counter's largest cap (int16 counts)
 _CHUNK = 1 << 18  # walkers per call of the counter: bounds the temporaries (about 30 MB)
 _Z95 = 1.959963984540054
 
@@ -125,9 +126,7 @@ class LifetimeMap(NamedTuple):
 
 
 def _check_seed(seed):
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
-    return int(seed)
+    return int(_checks.seed(seed))
 
 
 def round_seed(seed, r):
@@ -165,9 +164,7 @@ def walk(
     ``n_max max_rounds``), bool ``(n,)``, and the number of strides simulated.
     """
     count = noisy_count_steps if counter is None else counter
-    n_max = _check_int("n_max", n_max, 1)
-    if n_max > N_MAX:
-        raise ValueError(f"n_max must be at most {N_MAX} (int16 counts), got {n_max}")
+    n_max = _checks.n_max(n_max)
     max_rounds = _check_int("max_rounds", max_rounds, 1)
     seed = _check_seed(seed)
     th = np.array(theta1, dtype=float).ravel()
@@ -261,9 +258,7 @@ def survival_summary(steps, censored, n_cap):
 def _check_walk_args(gamma, sigma, n_walkers, n_max, max_rounds, seed):
     gamma, sigma = _check_gamma(gamma), check_sigma(sigma)
     n_walkers = _check_int("n_walkers", n_walkers, 1)
-    n_max = _check_int("n_max", n_max, 1)
-    if n_max > N_MAX:
-        raise ValueError(f"n_max must be at most {N_MAX} (int16 counts), got {n_max}")
+    n_max = _checks.n_max(n_max)
     max_rounds = _check_int("max_rounds", max_rounds, 1)
     return gamma, sigma, n_walkers, n_max, max_rounds, _check_seed(seed)
 

@@ -26,41 +26,21 @@ import math
 
 import numpy as np
 
+from .. import _checks
+from .._checks import SLOPE_MAX, SLOPE_MIN
+from .._checks import gamma as _check_mean
+from .._checks import integer as _integer
+from .._checks import real as _real
+
 __all__ = ["SLOPE_MIN", "SLOPE_MAX", "check_sigma", "slope_quadrature", "draw_slopes", "normal_quadrature"]
 
-SLOPE_MIN = 0.0
-SLOPE_MAX = 0.1
 DEFAULT_WIDTH = 6.0  # bins cover mean +- 6 sd; beyond, 2e-9 of the mass sits in the two outer bins
 
 
-def _real(name, value):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return v
-
-
 def check_sigma(sigma):
-    """``sigma`` (rad) as a float >= 0; ``ValueError`` for negative, non-finite or non-numbers."""
-    s = _real("sigma", sigma)
-    if s < 0:
-        raise ValueError(f"sigma must be >= 0, got {sigma!r}")
-    return s
-
-
-def _check_mean(gamma):
-    g = _real("gamma", gamma)
-    if not SLOPE_MIN < g < SLOPE_MAX:
-        raise ValueError(f"gamma must be a slope in (0, 0.1), got {gamma!r}")
-    return g
-
-
-def _check_count(name, n):
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {n!r}")
-    return int(n)
+    """``sigma`` (rad) as a float in ``[0, 1]``; ``ValueError`` for negative, larger, non-finite or
+    non-numbers (the same check as every noisy counter's)."""
+    return _checks.sigma(sigma)
 
 
 def normal_quadrature(mean, sd, n, n_sub=1, lo=-math.inf, hi=math.inf, *, width=DEFAULT_WIDTH):
@@ -73,8 +53,10 @@ def normal_quadrature(mean, sd, n, n_sub=1, lo=-math.inf, hi=math.inf, *, width=
     weight 1 per row. ``ValueError`` for ``n`` or ``n_sub < 1``, ``sd < 0``, ``width <= 0`` or a
     mean outside ``(lo, hi)``.
     """
-    n, n_sub = _check_count("n", n), _check_count("n_sub", n_sub)
-    mean, sd, width = _real("mean", mean), check_sigma(sd), _real("width", width)
+    n, n_sub = _integer("n", n, 1), _integer("n_sub", n_sub, 1)
+    mean, sd, width = _real("mean", mean), _real("sd", sd), _real("width", width)
+    if sd < 0:
+        raise ValueError(f"sd must be >= 0, got {sd!r}")
     if not lo < mean < hi:
         raise ValueError(f"mean {mean} must lie inside ({lo}, {hi})")
     if width <= 0:
