@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["FRAMES", "to_rotated", "from_rotated", "to_frame", "from_frame"]
+__all__ = ["FRAMES", "check_frame", "to_rotated", "from_rotated", "to_frame", "from_frame"]
 
 FRAMES = ("rotated", "section")
 
@@ -32,14 +32,15 @@ def from_rotated(u, v):
     return 0.5 * (u + v), 0.5 * (u - v)
 
 
-def _check(frame: str) -> None:
+def check_frame(frame: str) -> None:
+    """``ValueError`` unless ``frame`` is one of :data:`FRAMES`."""
     if frame not in FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
 
 
 def to_frame(theta1, dtheta1, frame: str):
     """Section coordinates ``(theta1, theta1')`` as ``(x, y)`` of ``frame`` (float arrays)."""
-    _check(frame)
+    check_frame(frame)
     if frame == "rotated":
         return to_rotated(theta1, dtheta1)
     return np.asarray(theta1, dtype=float), np.asarray(dtheta1, dtype=float)
@@ -47,7 +48,7 @@ def to_frame(theta1, dtheta1, frame: str):
 
 def from_frame(x, y, frame: str):
     """``(x, y)`` of ``frame`` as section coordinates ``(theta1, theta1')`` (inverse of :func:`to_frame`)."""
-    _check(frame)
+    check_frame(frame)
     if frame == "rotated":
         return from_rotated(x, y)
     return np.asarray(x, dtype=float), np.asarray(y, dtype=float)

@@ -11,7 +11,7 @@ import numpy as np
 
 from .integrate import FALL_BACKWARD
 from .model import wcs
-from .stride import stride
+from .stride import heelstrike, stride
 
 __all__ = ["bisect_separatrix", "saddle_branches", "stance_orbits", "gait_arc", "BRANCHES", "ORBIT_LEVELS"]
 
@@ -90,8 +90,6 @@ def gait_arc(theta1, dtheta1, gamma, n, *, settings=None):
     everywhere if the walker falls instead). The jump T maps ``pre`` back to T(H)
     (:func:`walker.jump`); for a period-1 gait it lands on the start again.
     """
-    from .stride import heelstrike
-
     state, _, fall = heelstrike(np.array([theta1]), np.array([dtheta1]), gamma, settings=settings)
     if int(fall[0]) != 0:
         nan = np.full(int(n), np.nan)

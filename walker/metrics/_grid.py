@@ -23,11 +23,6 @@ def _spacing(a, name):
     return h
 
 
-def _check_frame(frame):
-    if frame not in FRAMES:
-        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
-
-
 def _check_grid(mask, x, y):
     mask = np.asarray(mask)
     if mask.shape != (np.size(y), np.size(x)):

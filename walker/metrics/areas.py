@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._grid import _cell_area, _check_frame, _check_grid, _spacing
+from ..frames import check_frame as _check_frame
+from ._grid import _cell_area, _check_grid, _spacing
 
 __all__ = ["area", "area_with_error"]
 

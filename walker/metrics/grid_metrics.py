@@ -18,6 +18,7 @@ from ..model import wcs
 from .areas import area_with_error
 from .entropy import BasinEntropy, basin_entropy, step_classes
 from .uncertainty import (
+    LINEAR_REGION_TOL,
     UncertaintyFit,
     default_ks,
     fit_uncertainty,
@@ -80,7 +81,7 @@ def grid_metrics(
     entropy_box: int,
     n_bins: int,
     alpha_fit: str = "linear",
-    alpha_tol: float = 0.25,
+    alpha_tol: float = LINEAR_REGION_TOL,
 ) -> GridMetrics:
     """Every number of :class:`GridMetrics` from one steps grid (``steps``, ``in_basin``: 2-D
     ``(len(y), len(x))`` arrays on the uniform cell-centre axes ``x``, ``y`` of ``frame``) at slope
