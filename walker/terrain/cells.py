@@ -108,12 +108,21 @@ class CellChain(NamedTuple):
 
     def states(self, x):
         """State index of the cell holding each point of ``x`` ``(n, d)``; -1 where none does."""
-        k = self.grid.keys(x)
-        order = np.argsort(self.keys)
-        pos = np.searchsorted(self.keys[order], k)
-        pos = np.minimum(pos, self.keys.size - 1)
-        hit = (k >= 0) & (self.keys[order][pos] == k)
+        return _state_lookup(self.keys)(self.grid.keys(x))
+
+
+def _state_lookup(keys):
+    """``lookup(k)``: the state index of each cell key ``k`` among the chain's ``keys`` (-1 where the
+    key is not a state, or negative). Sorts ``keys`` once, for the many lookups of one chain."""
+    order = np.argsort(keys)
+    ordered = keys[order]
+
+    def lookup(k):
+        pos = np.minimum(np.searchsorted(ordered, k), keys.size - 1)
+        hit = (k >= 0) & (ordered[pos] == k)
         return np.where(hit, order[pos], -1)
+
+    return lookup
 
 
 class ChainSolution(NamedTuple):
@@ -319,10 +328,11 @@ def mean_steps_at(chain, solution, points, step, nodes, weights):
     w_all = np.broadcast_to(np.asarray(weights, dtype=float) / nodes.shape[0], nodes.shape)
     total = np.zeros(x.shape[0])
     off = np.zeros(x.shape[0])
+    lookup = _state_lookup(chain.keys)
     for w, g in zip(w_all.ravel(), nodes.ravel(), strict=True):
         img, fell = step(x, float(g))
         fell = np.asarray(fell, dtype=bool)
-        s = chain.states(img)
+        s = lookup(chain.grid.keys(img))
         s[fell] = -1
         total += w * np.where(fell, 0.0, 1.0 + np.where(s >= 0, solution.mean_steps[np.maximum(s, 0)], 0.0))
         off += w * ((~fell) & (s < 0))
