@@ -58,16 +58,9 @@ def store_arrays(path) -> dict:
 def array_digests(path, *, skip=("done", "tile_checksum")) -> dict:
     """``{array name: sha256 (first 32 hex digits) of its stored values}`` for every array of a store
     but the resume bookkeeping in ``skip``: what two stores must share to hold the same data."""
-    import hashlib
+    from .store.checksums import digest
 
-    out = {}
-    for name, a in store_arrays(path).items():
-        if name in skip:
-            continue
-        h = hashlib.sha256(f"{a.dtype.str}{a.shape}".encode())
-        h.update("\0".join(map(repr, a.ravel().tolist())).encode() if a.dtype.kind == "O" else a.tobytes())
-        out[name] = h.hexdigest()[:32]
-    return out
+    return {name: digest(a).hex()[:32] for name, a in store_arrays(path).items() if name not in skip}
 
 
 def assert_stores_identical(a, b, *, ignore_attrs=("created", "package_versions")) -> None:

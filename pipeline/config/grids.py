@@ -7,6 +7,7 @@ frame, its window (``u``/``v`` or ``theta1``/``dtheta1``), ``shape``, ``chunk`` 
 from __future__ import annotations
 
 import copy
+from functools import cache
 
 import walker.grid as wgrid
 
@@ -33,7 +34,14 @@ FIGURE_TASKS = ("figures", "paper")
 
 
 def load_grid(name: str) -> dict:
-    """The grid preset ``name`` merged over the schema defaults, as a plain dict."""
+    """The grid preset ``name`` merged over the schema defaults, as a plain dict (a new copy)."""
+    return copy.deepcopy(_merged_grid(name))
+
+
+@cache
+def _merged_grid(name: str) -> dict:
+    # The presets ship with the package and do not change during a run; a task asks for the same
+    # few presets many times (every figure's grid, every sweep distance).
     from omegaconf import OmegaConf
 
     path = preset_path("grid", name)
@@ -41,6 +49,12 @@ def load_grid(name: str) -> dict:
         raise KeyError(f"unknown grid preset {name!r}; known: {', '.join(known_grids())}")
     merged = OmegaConf.merge(OmegaConf.structured(GridConf), _preset(path))
     return OmegaConf.to_container(merged, resolve=True)
+
+
+def _tiling(name: str) -> dict:
+    """The ``shape`` and ``chunk`` of the grid preset ``name``: what a grid override replaces."""
+    g = _merged_grid(name)
+    return {"shape": list(g["shape"]), "chunk": list(g["chunk"])}
 
 
 def _preset(path):
@@ -65,8 +79,7 @@ def with_overrides(cfg: dict, gamma: float | None = None, grid: str | None = Non
         out["grid"] = load_grid(grid)
         override = cfg["experiment"]["grid_override"]
         if override:
-            small = load_grid(override)
-            out["grid"].update(shape=small["shape"], chunk=small["chunk"])
+            out["grid"].update(_tiling(override))
     return out
 
 
@@ -88,9 +101,8 @@ def apply_grid_choice(cfg: dict, overrides) -> dict:
         cfg["experiment"]["grid_override"] = name
     override = cfg["experiment"]["grid_override"]
     if override:  # the heelstrike grid of T^-1(D) is a grid the task computes too
-        small = load_grid(override)
         cfg = copy.deepcopy(cfg)
-        cfg["preimage"].update(shape=small["shape"], chunk=small["chunk"])
+        cfg["preimage"].update(_tiling(override))
     return cfg
 
 

@@ -7,11 +7,12 @@ from functools import cache
 
 from .checks import suggestion
 
-__all__ = ["known_keys", "unknown_key_message"]
+__all__ = ["known_keys", "schema_tree", "unknown_key_message"]
 
 
 @cache
-def _tree() -> dict:
+def schema_tree() -> dict:
+    """The schema's defaults as a nested plain dict (shared: read it, never change it)."""
     from omegaconf import OmegaConf
 
     from .schema import Config
@@ -21,7 +22,7 @@ def _tree() -> dict:
 
 def known_keys(prefix: str = "") -> list[str]:
     """The schema's keys under the dotted ``prefix`` ("" = top level), sorted."""
-    node = _tree()
+    node = schema_tree()
     for part in [p for p in prefix.split(".") if p]:
         node = node.get(part) if isinstance(node, dict) else None
     return sorted(node) if isinstance(node, dict) else []

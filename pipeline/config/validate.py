@@ -4,10 +4,9 @@ preflight probes; the first problem is one :class:`~pipeline.config.checks.Confi
 from __future__ import annotations
 
 import dataclasses
-from functools import cache
 
 from .checks import ConfigError, fail
-from .keys import unknown_key_message
+from .keys import schema_tree, unknown_key_message
 from .schema import Config
 
 __all__ = ["validate", "to_plain", "schema_fields"]
@@ -31,13 +30,6 @@ def to_plain(cfg) -> dict:
             raise ConfigError(f"config error: {key} must resolve to a valid value ({first})") from None
     c.pop("hydra", None)
     return c
-
-
-@cache
-def _schema_tree() -> dict:
-    from omegaconf import OmegaConf
-
-    return OmegaConf.to_container(OmegaConf.structured(Config))
 
 
 def _section_class(f):
@@ -92,7 +84,7 @@ def validate(cfg, *, check_dask: bool = True, preflight: bool = True) -> dict:
     ``dask.address`` within a few seconds -- so that nothing is written before a run can work.
     """
     c = to_plain(cfg)
-    tree = _schema_tree()
+    tree = schema_tree()
     _check_unknown(c, tree)
     _check_missing(c, tree)
     section = None

@@ -27,11 +27,14 @@ def stage_code(stage_name: str) -> str:
     return store_keys.code_version(*STAGES[stage_name].sources)
 
 
-def stage_key(stage_name: str, cfg: dict) -> str:
-    """The artifact key of ``stage_name`` under ``cfg``, computed without touching storage."""
+def stage_key(stage_name: str, cfg: dict, input_keys: dict | None = None) -> str:
+    """The artifact key of ``stage_name`` under ``cfg``, computed without touching storage.
+    ``input_keys`` (label -> key of each of the stage's inputs), when the caller has them already;
+    otherwise they are computed the same way, down the inputs' own inputs."""
     st = STAGES[stage_name]
-    inputs = {label: stage_key(name, c) for label, (name, c) in st.inputs(cfg).items()}
-    return artifact_key(st.name, stage_config(st.name, cfg), inputs, stage_code(st.name))
+    if input_keys is None:
+        input_keys = {label: stage_key(name, c) for label, (name, c) in st.inputs(cfg).items()}
+    return artifact_key(st.name, stage_config(st.name, cfg), input_keys, stage_code(st.name))
 
 
 def stage_path(stage_name: str, cfg: dict, key: str | None = None) -> str:

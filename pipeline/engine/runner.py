@@ -55,8 +55,10 @@ class Runner:
     def ensure(self, stage_name: str, cfg: dict) -> Result:
         """Make the store of ``stage_name`` under ``cfg`` exist and be complete; return where it is."""
         st = STAGES[stage_name]
-        inputs = {label: self.ensure(name, c).path for label, (name, c) in st.inputs(cfg).items()}
-        key = stage_key(stage_name, cfg)
+        made = {label: self.ensure(name, c) for label, (name, c) in st.inputs(cfg).items()}
+        inputs = {label: r.path for label, r in made.items()}
+        # the key from the inputs' keys just made: stage_key would walk every input's inputs again
+        key = stage_key(stage_name, cfg, {label: r.key for label, r in made.items()})
         self.jobs.append((stage_name, cfg))
         if key in self._memo:
             return self._memo[key]
@@ -81,11 +83,10 @@ class Runner:
     def _state(self, st, path, key, code) -> tuple[str, bool]:
         """The store's state under the lock, with damaged tiles reopened: ``(state, repaired)``,
         state ``complete`` | ``partial`` (resume it) | anything else (rebuild it)."""
-        state = store.status(path, key, code)
+        state, why = store.check(path, key, code)
         store.remove_temps(path)  # under the lock, any temp dir is a dead writer's leftover
         repaired = False
         if state == "damaged":
-            why = store.damage(path)
             bad = store.bad_tiles(path) if st.tiled and store.is_tiled(path) else []
             # Only tile data damaged: recompute those tiles. Anything else: rebuild the store.
             if bad and store.damage_outside_tiles(path) is None:

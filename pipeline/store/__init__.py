@@ -18,7 +18,7 @@ from .keys import SCHEMA_VERSION, artifact_key, canonical_json, code_version, se
 from .lock import clear_stale_lock, lock
 from .paths import exists, is_url, normalize_root, store_path, summary_path
 from .provenance import PACKAGES, provenance, versions
-from .read import done_mask, open_checked, open_dataset, read_attrs, read_variable, status
+from .read import check, done_mask, open_checked, open_dataset, read_attrs, read_variable, status
 from .write import (
     create_template,
     mark_complete,
@@ -32,6 +32,7 @@ from .write import (
 )
 
 __all__ = [
+    "check",
     "CHECKSUM",
     "DONE",
     "SCHEMA_VERSION",

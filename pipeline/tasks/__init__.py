@@ -38,9 +38,7 @@ __all__ = [
 def derived_configs(cfg: dict) -> list[dict]:
     """Every config the task will run a stage under besides ``cfg`` itself: other slopes, grid
     presets of the experiment, the figures' grids, the sweep's distance grids."""
-    from ..figures import FIGURES
     from ..stages import STAGES
-    from .figures import need_config
 
     task, out = cfg["task"], []
     if task in ("basin", "paper"):
@@ -50,6 +48,9 @@ def derived_configs(cfg: dict) -> list[dict]:
     if task in ("crisis", "paper"):
         out += [c for _, c in STAGES["sweep"].inputs(cfg).values()]
     if task in ("figures", "paper"):
+        from ..figures import FIGURES
+        from .figures import need_config
+
         out += [need_config(cfg, n) for spec in FIGURES for n in spec.needs]
     if task == "terrain":
         from .terrain import terrain_jobs

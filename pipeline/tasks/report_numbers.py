@@ -6,7 +6,7 @@ from __future__ import annotations
 from ..figures import Need, Number
 from ..figures.metrics import METRICS_GAMMAS
 
-__all__ = ["REPORT_GAMMAS", "per_gamma_numbers", "crisis_numbers", "report_needs"]
+__all__ = ["REPORT_GAMMAS", "per_gamma_numbers", "crisis_numbers"]
 
 REPORT_GAMMAS = METRICS_GAMMAS  # every slope a figure of the paper draws
 
@@ -87,10 +87,3 @@ def crisis_numbers() -> dict:
             fmt=".3g",
         ),
     }
-
-
-def report_needs() -> list[Need]:
-    """Every store the report's numbers read."""
-    out = [n.need for g in REPORT_GAMMAS for n in per_gamma_numbers(g).values()]
-    out += [n.need for n in crisis_numbers().values()]
-    return list(dict.fromkeys(out))
