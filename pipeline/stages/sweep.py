@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import integrator_settings, with_overrides
+from . import contact
 from .base import Stage, var
 from .contact import CONTACT_RULE, measure
 
@@ -123,6 +124,7 @@ def summary(ds) -> dict:
 STAGE = Stage(
     name="sweep",
     module_file=__file__,
+    code_files=(contact.__file__,),  # its closest approaches are the contact stage's measurement
     reads=("sweep", "integrator", "contact"),
     per_gamma=False,
     build=build,
