@@ -20,7 +20,7 @@ Both use numba's threads (all cores the machine gives). Times are best of ``--re
 strides to fall from the attractor (``--walkers`` walkers) and the chain's convergence study at
 ``--cells`` (``--m`` sample points per cell edge, default 1; ``--slopes`` bins), lambda2 and
 1 / (1 - lambda2). Writes the markdown table between the ``terrain-table`` markers of docs/terrain.md
-(``--no-write``: prints it only).
+(``--no-write``: prints it, and the throughput section of docs/benchmarks.md, only).
 """
 
 from __future__ import annotations
@@ -171,6 +171,9 @@ def timings(args):
         f"+{peak:.0f} MiB above the interpreter's; mean steps over the window {np.mean(res.mean_steps):.3f}, "
         f"points with P(steps >= 50) > 0: {np.count_nonzero(res.p_survive)}.",
     ]
+    if args.no_write:
+        print("\n".join(lines))
+        return
     _replace_section(
         ROOT / "docs" / "benchmarks.md",
         "<!-- terrain:begin -->",

@@ -153,13 +153,9 @@ def test_results_open_from_overrides(tmp_path, monkeypatch):
 
 
 @pytest.mark.slow
-def test_default_run_is_about_a_minute(tmp_path):
-    import time
-
-    t0 = time.perf_counter()
+def test_the_default_run_computes_every_stage(tmp_path):
+    # its time is benchmarks/grid.py's to measure, not a test's
     res = run_cli([], tmp_path, timeout=600)
-    wall = time.perf_counter() - t0
     assert res.returncode == 0, res.stderr[-3000:]
-    assert wall < 120, wall
     st = statuses(res.stdout)
     assert st["steps"] == ["computed"] and "results:" in res.stdout

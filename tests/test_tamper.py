@@ -88,7 +88,8 @@ def test_tampered_store_is_refused_then_rebuilt(case, tmp_path, monkeypatch):
     ds = _open(stage)  # trusted again, with the clean values
     if stage == "steps":
         assert ds["steps"].dtype == np.int16 and int(ds["steps"].max()) == 30
-    _run(tmp_path)  # and now cached: nothing left damaged
+    again = statuses(_run(tmp_path).stdout)  # and now cached: nothing left damaged
+    assert again and all(st == ["cached"] for st in again.values()), again
 
 
 def test_store_of_another_slope_copied_over_the_path_is_refused(tmp_path, monkeypatch):
