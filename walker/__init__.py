@@ -12,79 +12,122 @@ rough slope, counter-based random slopes), :mod:`~walker.capture`,
 :mod:`~walker.attractor`, :mod:`~walker.bifurcation`, :mod:`~walker.sweep` (the crisis sweep),
 :mod:`~walker.separatrix`, :mod:`~walker.linearized`, :mod:`~walker.metrics` (areas, uncertainty
 exponent, entropies, widths, distances, contact), :mod:`~walker.terrain` (lifetimes on rough
-terrain: Monte Carlo and the cell Markov chain), :mod:`~walker.paper` (the paper's windows).
+terrain: Monte Carlo and the cell Markov chain), :mod:`~walker.variational` (the stride's Jacobian
+from the variational equations), :mod:`~walker.paper` (the paper's windows), :mod:`~walker.limits`
+(ranges the config layer checks too).
+
+Every name of ``__all__`` is loaded on first use: ``import walker`` imports neither numba nor scipy,
+and numba's kernel cache is prepared (:mod:`walker._jit`) when the first kernel module is imported.
 """
 
-from ._cache_guard import invalidate_stale_kernels as _invalidate_stale_kernels
+import importlib
+
 from ._cache_guard import source_hash as source_version
 
-_invalidate_stale_kernels()
+# Loaded on first use (PEP 562): ``import walker`` (and the config layer's ``walker.paper``) costs
+# no numba and no scipy; a kernel module is imported, and numba's cache prepared, when a name from it
+# is first asked for.
+_SUBMODULES = ("frames", "grid", "linearized", "metrics", "paper", "refine", "separatrix", "terrain")
+_EXPORTS_BY_MODULE = {
+    "attractor": ("Attractor", "attractor", "detect_period", "lyapunov_exponent", "perturbed_starts"),
+    "bifurcation": (
+        "AttractorSweep",
+        "Crisis",
+        "EscapePaths",
+        "LifetimeFit",
+        "attractor_survives",
+        "bisect_crisis",
+        "escape_paths",
+        "escape_times",
+        "fit_lifetime_exponent",
+        "follow_attractor",
+        "locate_crisis",
+        "logistic_step",
+        "survives_all",
+        "transient_lifetimes",
+        "walker_step",
+    ),
+    "capture": ("CaptureIndex", "capture_index", "capture_radius"),
+    "capture_plan": ("CapturePlan", "plan_capture"),
+    "capture_regions": ("OrbitRegions", "orbit_regions"),
+    "doubling": ("Cascade", "PeriodDoubling", "flip_function", "period_doubling", "period_doubling_cascade"),
+    "frames": ("from_frame", "from_rotated", "to_frame", "to_rotated"),
+    "integrate": (
+        "FALL_BACKWARD",
+        "FALL_CAUSES",
+        "FALL_CONTACT_AWAY",
+        "FALL_HIP_GROUND",
+        "FALL_INVALID",
+        "FALL_NONE",
+        "FALL_TIMEOUT",
+    ),
+    "model": ("energy_excess", "jump", "jump_points", "rhs", "section_state", "stance_energy", "wcs", "wcu"),
+    "noise": ("noisy_count_steps", "noisy_count_steps_serial", "noisy_slopes"),
+    "orbits": (
+        "OrbitBranch",
+        "PeriodicOrbit",
+        "continue_orbits",
+        "iterate_map",
+        "map_jacobian",
+        "periodic_orbit",
+        "short_period_orbit",
+    ),
+    "refine": ("AuditSummary", "TileResult", "audit_summary", "refine_tile"),
+    "separatrix": ("bisect_separatrix", "saddle_branches"),
+    "stride": (
+        "COUNTING_SETTINGS",
+        "DEFAULT_SETTINGS",
+        "IntegratorSettings",
+        "count_steps",
+        "count_steps_serial",
+        "heelstrike",
+        "orbit",
+        "stride",
+    ),
+    "sweep": ("CrisisSweep", "crisis_sweep"),
+    "variational": ("stride_jacobian",),
+    "terrain": (
+        "AttractorLifetime",
+        "LifetimeMap",
+        "TerrainChain",
+        "attractor_lifetime",
+        "lifetime_map",
+        "terrain_chain",
+    ),
+}
+_EXPORTS = {name: module for module, names in _EXPORTS_BY_MODULE.items() for name in names}
 
-from . import frames, grid, linearized, metrics, paper, refine, separatrix, terrain
-from .attractor import Attractor, attractor, detect_period, lyapunov_exponent, perturbed_starts
-from .bifurcation import (
-    AttractorSweep,
-    Crisis,
-    EscapePaths,
-    LifetimeFit,
-    attractor_survives,
-    bisect_crisis,
-    escape_paths,
-    escape_times,
-    fit_lifetime_exponent,
-    follow_attractor,
-    locate_crisis,
-    logistic_step,
-    survives_all,
-    transient_lifetimes,
-    walker_step,
-)
-from .capture import CaptureIndex, capture_index, capture_radius
-from .capture_plan import CapturePlan, plan_capture
-from .capture_regions import OrbitRegions, orbit_regions
-from .doubling import Cascade, PeriodDoubling, flip_function, period_doubling, period_doubling_cascade
-from .frames import from_frame, from_rotated, to_frame, to_rotated
-from .integrate import (
-    FALL_BACKWARD,
-    FALL_CAUSES,
-    FALL_CONTACT_AWAY,
-    FALL_HIP_GROUND,
-    FALL_INVALID,
-    FALL_NONE,
-    FALL_TIMEOUT,
-)
-from .model import energy_excess, jump, jump_points, rhs, section_state, stance_energy, wcs, wcu
-from .noise import noisy_count_steps, noisy_count_steps_serial, noisy_slopes
-from .orbits import (
-    OrbitBranch,
-    PeriodicOrbit,
-    continue_orbits,
-    iterate_map,
-    map_jacobian,
-    periodic_orbit,
-    short_period_orbit,
-)
-from .refine import AuditSummary, TileResult, audit_summary, refine_tile
-from .separatrix import bisect_separatrix, saddle_branches
-from .stride import (
-    COUNTING_SETTINGS,
-    DEFAULT_SETTINGS,
-    IntegratorSettings,
-    count_steps,
-    count_steps_serial,
-    heelstrike,
-    orbit,
-    stride,
-)
-from .sweep import CrisisSweep, crisis_sweep
-from .terrain import (
-    AttractorLifetime,
-    LifetimeMap,
-    TerrainChain,
-    attractor_lifetime,
-    lifetime_map,
-    terrain_chain,
-)
+
+def __getattr__(name: str):
+    """A submodule or an exported name, imported on first use and kept."""
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'walker' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
+
+class _Package(type(importlib)):
+    """walker's module type: importing a submodule whose name is also an exported function
+    (``walker.attractor``, ``walker.stride``) must not replace the function by the module, as
+    Python's import system does when it binds a loaded submodule on its package."""
+
+    def __setattr__(self, name, value):
+        if name in _EXPORTS and isinstance(value, type(importlib)) and name not in _SUBMODULES:
+            return
+        super().__setattr__(name, value)
+
+
+import sys as _sys  # noqa: E402
+
+_sys.modules[__name__].__class__ = _Package
 
 __all__ = [
     "source_version",
@@ -179,4 +222,5 @@ __all__ = [
     "attractor_lifetime",
     "lifetime_map",
     "terrain_chain",
+    "stride_jacobian",
 ]

@@ -34,7 +34,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+
+from . import _checks
+from ._jit import njit
 
 __all__ = ["CaptureIndex", "capture_index", "capture_radius", "captured", "NO_CAPTURE"]
 
@@ -64,10 +66,11 @@ def capture_index(points, radius, periodic=True, n_max=1, *, regions=None) -> Ca
     :class:`walker.capture_regions.OrbitRegions`; ``radius`` is then ignored). ``n_max``: the step
     cap the index will be used with (samples: only the first ``n - n_max + 1`` are looked up).
     Raises ``ValueError`` for non-finite points or a negative or non-finite radius."""
-    pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
-    r = float(radius)
-    if not (np.all(np.isfinite(pts)) and math.isfinite(r) and r >= 0.0):
-        raise ValueError("capture must be (finite points of shape (p, 2), radius >= 0)")
+    pts = np.ascontiguousarray(_checks.points("capture points", points))
+    r = _checks.real("capture radius", radius)
+    if r < 0.0:
+        raise ValueError(f"capture radius must be a finite number >= 0, got {radius!r}")
+    n_max = _checks.n_max(n_max)
     n_look = pts.shape[0] if periodic else max(pts.shape[0] - int(n_max) + 1, 0)
     horizon = 0
     if regions is not None:
@@ -162,9 +165,11 @@ def capture_radius(jacobian, scale=1e-6):
     that an orbit entering the ball stays within ``scale`` of the orbit and converges; 0 when the
     orbit is not stable (no capture).
     """
-    if not (isinstance(scale, (int, float, np.integer, np.floating)) and math.isfinite(scale) and scale > 0):
-        raise ValueError(f"scale must be a positive finite number, got {scale!r}")
-    J = np.asarray(jacobian, dtype=float).reshape(2, 2)
+    scale = _checks.positive("scale", scale)
+    J = _checks.real_array("jacobian", jacobian, "a 2x2 matrix (4 real numbers)")
+    if J.size != 4:
+        raise ValueError(f"jacobian must be a 2x2 matrix (4 real numbers), got shape {J.shape}")
+    J = J.reshape(2, 2)
     lam, vec = np.linalg.eig(J)
     rho = float(np.max(np.abs(lam)))
     if not (np.isfinite(rho) and rho < 1.0):

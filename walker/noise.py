@@ -37,10 +37,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
 
 from ._checks import seed as _check_seed
 from ._checks import sigma as _check_sigma
+from ._jit import njit, prange
 from .capture import NO_CAPTURE
 from .integrate import FALL_NONE, WS_COLS, WS_ROWS
 from .lanes import count_lanes, count_lanes_parallel, parallel_blocks

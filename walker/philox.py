@@ -11,10 +11,11 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.extending import intrinsic
 
 from ._checks import SLOPE_MAX, SLOPE_MIN
+from ._jit import njit
 
 __all__ = ["MAX_ATTEMPTS", "philox4x64", "slope_draw"]
 
