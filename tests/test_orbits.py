@@ -1,5 +1,6 @@
 """Periodic orbits of S: the gamma = 0.009 gaits against Garcia et al. and an independent integrator,
-the finite-difference Jacobian, continuation, and the first flip of the long gait."""
+the variational Jacobian (against a DOP853 variational integration, periods 1, 2 and 4) and the
+finite-difference one, continuation, and the first flip of the long gait."""
 
 import math
 
@@ -11,6 +12,8 @@ from scipy.integrate import solve_ivp
 from walker.doubling import flip_function, period_doubling
 from walker.model import jump, rhs, section_state
 from walker.orbits import continue_orbits, map_jacobian, periodic_orbit, short_period_orbit
+from walker.stride import stride
+from walker.variational import stride_jacobian
 
 GAMMA = 0.009
 # Garcia et al. (1998), long-period gait at gamma = 0.009 (their digits carry an error ~1e-10).
@@ -69,10 +72,12 @@ def test_long_gait_step_time_and_multipliers(long_gait):
 
 
 def test_jacobian_step_independence(long_gait):
+    """The finite differences (method="differences") at three steps agree with the variational
+    Jacobian that the orbit carries, to their own truncation error (~1e-11 at h = 1e-5)."""
     z = long_gait.points[0]
     base = np.linalg.eigvals(long_gait.jacobian)
-    for h in (2e-5, 5e-6):
-        jac = map_jacobian(z, GAMMA, h=h)
+    for h in (1e-5, 2e-5, 5e-6):
+        jac = map_jacobian(z, GAMMA, method="differences", h=h)
         assert np.max(np.abs(jac - long_gait.jacobian)) < 1e-8
         assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(jac)) - np.sort_complex(base))) < 1e-7
 
@@ -119,23 +124,104 @@ def test_short_period_gait_matches_independent_newton():
     assert np.max(np.abs(GARCIA_SHORT - z)) < 1e-9
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="walker.orbits.map_jacobian's default step h = 1e-5 is too large for S^4: at the period-4 "
-    "orbit of gamma = 0.0178 its multipliers are off by up to 2.7e-7, depending on the orbit point "
-    "(h ~ 1e-6 converges to ~1e-8), while the module docstring promises J 'to about 1e-11' "
-    "(measured only at the gamma = 0.009 gait)",
-)
+def scipy_stride_jacobian(theta1, dtheta1, gamma, max_step=0.01):
+    """S and its Jacobian by DOP853 on the state and the variational equations (rtol = atol = 1e-13,
+    ``max_step``), the paper's equations and jump written out here: the tangent flow ``Phi`` (4x2)
+    at the first heelstrike with theta1 < 0, corrected for the event time (g = 2 theta1 - theta2,
+    ``dt = -(grad g . Phi) / (2 theta1' - theta2')``), then the jump's derivative."""
+
+    def f(t, u):
+        th1, d1, th2, d2 = u[:4]
+        s, c = math.sin(th1 - gamma), math.cos(th1 - gamma)
+        s2, c2 = math.sin(th2), math.cos(th2)
+        a = np.array(
+            [
+                [0.0, 1.0, 0.0, 0.0],
+                [c, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+                [c + s * s2, 2 * d1 * s2, (d1 * d1 - c) * c2, 0.0],
+            ]
+        )
+        return np.concatenate([[d1, s, d2, s + (d1 * d1 - c) * s2], (a @ u[4:].reshape(4, 2)).ravel()])
+
+    def contact(t, u):
+        return 2.0 * u[0] - u[2]
+
+    contact.direction = -1
+    s2, c2 = math.sin(2 * theta1), math.cos(2 * theta1)
+    y0 = [theta1, dtheta1, 2 * theta1, (1 - c2) * dtheta1]
+    p0 = [[1.0, 0.0], [0.0, 1.0], [2.0, 0.0], [2 * s2 * dtheta1, 1 - c2]]
+    sol = solve_ivp(
+        f,
+        (0.0, 8.0),
+        np.concatenate([y0, np.ravel(p0)]),
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-13,
+        max_step=max_step,
+        events=contact,
+    )
+    for u in sol.y_events[0]:
+        th1, d1, _, d2 = u[:4]
+        if th1 < 0.0:
+            phi = u[4:].reshape(4, 2)
+            dt = -(2 * phi[0] - phi[2]) / (2 * d1 - d2)
+            d_th = phi[0] + d1 * dt
+            d_v = phi[1] + math.sin(th1 - gamma) * dt
+            c, s = math.cos(2 * th1), math.sin(2 * th1)
+            return np.array([-th1, c * d1]), np.array([-d_th, -2 * s * d1 * d_th + c * d_v])
+    raise AssertionError("no heelstrike with theta1 < 0")
+
+
+def _match(got, want):
+    """Largest distance from a multiplier of ``want`` to the nearest of ``got``."""
+    return max(float(np.min(np.abs(np.asarray(got) - w))) for w in want)
+
+
+@pytest.mark.parametrize("gamma, period", [(GAMMA, 1), (0.016, 2), (0.0178, 4)])
+def test_multipliers_match_a_dop853_variational_integration(gamma, period):
+    """The multipliers of every period from walker's variational Jacobian agree with those of an
+    independent DOP853 variational integration along the same orbit to 1e-10 (and each step's
+    Jacobian of S to 1e-10 relative to its size); the finite differences were off by 2.7e-7 at
+    period 4."""
+    orb = periodic_orbit(gamma, period)
+    prod = np.eye(2)
+    for k, z in enumerate(orb.points):
+        img, jac = scipy_stride_jacobian(z[0], z[1], gamma)
+        np.testing.assert_allclose(img, orb.points[(k + 1) % period], rtol=0, atol=1e-10)
+        mine = stride_jacobian(z[0], z[1], gamma)[4]
+        assert np.max(np.abs(mine - jac)) <= 1e-10 * max(1.0, float(np.max(np.abs(jac)))), mine - jac
+        prod = jac @ prod
+    want = np.linalg.eigvals(prod)
+    assert _match(orb.multipliers, want) <= 1e-10, (orb.multipliers, want)
+    np.testing.assert_allclose(orb.jacobian, map_jacobian(orb.points[0], gamma, period), rtol=0, atol=0)
+
+
 def test_period_four_multipliers_to_the_documented_accuracy():
     """walker's Jacobian of S^4 at every point of the stable period-4 orbit at gamma = 0.0178 gives
-    its multipliers to 5e-8 (the module docstring of walker.orbits promises J to about 1e-11), against
-    orbit_reference.jacobian at h = 1.25e-6 (Richardson with 2h; h = 6e-7 gives the same to 4e-9,
-    h = 2.5e-6 to 2e-8: converged to ~1e-8, the tolerance leaves a factor 2.5 above that)."""
+    its multipliers to 5e-8 against orbit_reference.jacobian at h = 1.25e-6 (Richardson with 2h;
+    h = 6e-7 gives the same to 4e-9, h = 2.5e-6 to 2e-8: converged to ~1e-8, the tolerance leaves a
+    factor 2.5 above that). The finite differences of map_jacobian (h = 1e-5) were off by 2.7e-7."""
     orb = periodic_orbit(0.0178, 4)
     for z in orb.points:
         want = np.sort(np.abs(np.linalg.eigvals(ref.jacobian(ref.walker_map, z, 0.0178, 4, h=1.25e-6))))
         got = np.sort(np.abs(np.linalg.eigvals(map_jacobian(z, 0.0178, 4))))
         np.testing.assert_allclose(got, want, rtol=0, atol=5e-8)
+
+
+def test_stride_jacobian_takes_the_strides_of_stride():
+    """The variational kernel integrates the stride with the single-point kernel's steps: its image,
+    step time and fall code equal walker.stride's bit for bit, falls included (NaN Jacobian there)."""
+    rng = np.random.default_rng(3)
+    th = rng.uniform(0.02, 0.5, 400)
+    dth = rng.uniform(-0.6, 0.1, 400)
+    got = stride_jacobian(th, dth, 0.011)
+    want = stride(th, dth, 0.011)
+    for a, b in zip(got[:4], want, strict=True):
+        np.testing.assert_array_equal(a, b)
+    fell = want[3] != 0
+    assert fell.any() and (~fell).any()
+    assert np.all(np.isnan(got[4][fell])) and np.all(np.isfinite(got[4][~fell]))
 
 
 def test_newton_failure_raises():

@@ -1,6 +1,7 @@
-"""The argument checks of walker's public functions, one of each: a real number, an integer, a slope,
-a slope noise, a seed, a step cap. Each returns the value converted (float, int, ``numpy.uint64``)
-or raises ``ValueError`` naming the argument and what it allows."""
+"""The argument checks of walker's public functions, one of each: a real number, a positive number, an
+integer, a slope, a slope noise, a seed, a step cap, a point and an array of points of T(H), a boolean
+mask, integrator settings. Each returns the value converted (float, int, ``numpy.uint64``, arrays)
+or raises a one-line ``ValueError`` naming the argument and what it allows."""
 
 from __future__ import annotations
 
@@ -14,11 +15,17 @@ __all__ = [
     "SIGMA_MAX",
     "N_MAX",
     "real",
+    "positive",
     "integer",
     "gamma",
     "sigma",
     "seed",
     "n_max",
+    "real_array",
+    "point",
+    "points",
+    "mask",
+    "labels",
 ]
 
 # Slopes (rad) the model is defined for: a walker on a slope of 0.1 rad or more, or a flat or uphill
@@ -50,9 +57,23 @@ def real(name: str, value) -> float:
     return v
 
 
-def integer(name: str, value, lo: int) -> int:
-    """``value`` as an int >= ``lo`` (bools and non-integral numbers refused)."""
-    if not _is_int(value) or value < lo:
+def positive(name: str, value, hi: float | None = None) -> float:
+    """``value`` as a finite float ``> 0`` (and ``<= hi`` when given; bools and non-numbers refused)."""
+    bound = "" if hi is None else f" and <= {hi:g}"
+    if not _is_real(value) or not (math.isfinite(float(value)) and float(value) > 0.0):
+        raise ValueError(f"{name} must be a positive finite number{bound}, got {value!r}")
+    if hi is not None and float(value) > hi:
+        raise ValueError(f"{name} must be a positive finite number{bound}, got {value!r}")
+    return float(value)
+
+
+def integer(name: str, value, lo: int, hi: int | None = None) -> int:
+    """``value`` as an int >= ``lo`` (and <= ``hi`` when given; bools and non-integral numbers
+    refused)."""
+    if hi is not None:
+        if not _is_int(value) or not lo <= value <= hi:
+            raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    elif not _is_int(value) or value < lo:
         raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
     return int(value)
 
@@ -95,3 +116,68 @@ def n_max(value) -> int:
     ):
         raise ValueError(f"n_max must be an integer in [1, {N_MAX}], got {value!r}")
     return int(value)
+
+
+def describe(value) -> str:
+    """``value`` for a one-line message: an array by its shape and dtype (its repr can run over many
+    lines), anything else by a repr cut to one short line."""
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} and dtype {value.dtype}"
+    text = repr(value)
+    return text if len(text) <= 80 and "\n" not in text else f"{type(value).__name__} {text[:60]!r}..."
+
+
+def real_array(name: str, value, what: str) -> np.ndarray:
+    """``value`` as a float array (a copy), refused unless it holds real numbers only; ``what`` says
+    in the message what ``name`` must be."""
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what}, got {describe(value)}") from None
+    if np.asarray(value).dtype.kind not in "biuf":
+        raise ValueError(f"{name} must be {what}, got {describe(value)}")
+    return arr
+
+
+def point(name: str, value, *, rows: bool = False) -> np.ndarray:
+    """``value`` as a finite point ``(theta1, theta1')``: a float array of shape ``(2,)``. With
+    ``rows``, a ``(k, 2)`` array (``k >= 1``: the points of an orbit) is accepted too, and its first
+    row returned."""
+    what = "a finite point (theta1, theta1')" + (" or a (k, 2) array of them, k >= 1" if rows else "")
+    z = real_array(name, value, what)
+    if rows and z.ndim == 2 and z.shape[0] >= 1 and z.shape[1] == 2:
+        z = z[0]
+    if z.shape != (2,) or not np.all(np.isfinite(z)):
+        raise ValueError(f"{name} must be {what}, got {describe(value)}")
+    return z
+
+
+def points(name: str, value, *, finite: bool = True) -> np.ndarray:
+    """``value`` as an ``(m, 2)`` float array of points ``(theta1, theta1')`` (a copy; one point of
+    shape ``(2,)`` is taken as ``m = 1``; ``m = 0`` allowed); all finite unless ``finite=False``."""
+    what = "an (m, 2) array of points (theta1, theta1')" + (", all finite" if finite else "")
+    z = real_array(name, value, what)
+    if z.shape == (2,):
+        z = z.reshape(1, 2)
+    if z.ndim != 2 or z.shape[1] != 2 or (finite and not np.all(np.isfinite(z))):
+        raise ValueError(f"{name} must be {what}, got {describe(value)}")
+    return z
+
+
+def mask(name: str, value) -> np.ndarray:
+    """``value`` as a boolean numpy array (any shape). Only boolean arrays are masks: a float array
+    with NaN would count NaN as inside."""
+    arr = np.asarray(value)
+    if arr.dtype != np.bool_:
+        raise ValueError(f"{name} must be a boolean array, got dtype {arr.dtype}")
+    return arr
+
+
+def labels(name: str, value) -> np.ndarray:
+    """``value`` as a 2-D numpy array of integer or boolean labels (floats refused: NaN is no label)."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biu":
+        raise ValueError(f"{name} must be a 2-D array of integer or boolean labels, got dtype {arr.dtype}")
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array of integer or boolean labels, got shape {arr.shape}")
+    return arr

@@ -20,8 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .orbits import PeriodicOrbit, _check_int, periodic_orbit
-from .stride import _check_gamma, orbit, stride
+from . import _checks
+from ._checks import gamma as _check_gamma
+from ._checks import integer as _check_int
+from .orbits import PERIOD_TOL, PeriodicOrbit, periodic_orbit
+from .stride import check_settings as _check_settings
+from .stride import orbit, stride
 
 __all__ = [
     "Attractor",
@@ -34,7 +38,6 @@ __all__ = [
 ]
 
 LYAP_FD_STEP = 1e-6
-PERIOD_TOL = 1e-9
 _START_NOISE = 1e-6
 
 
@@ -63,7 +66,9 @@ def detect_period(points, max_period=64, tol=PERIOD_TOL):
 
     Criterion: ``max |z_{k+p} - z_k| <= tol`` over the last ``max(2 p, 32)`` samples (module docstring).
     """
-    z = np.asarray(points, dtype=float)
+    z = _checks.points("points", points, finite=False)
+    max_period = _check_int("max_period", max_period, 1)
+    tol = _checks.positive("tol", tol)
     n = z.shape[0]
     for p in range(1, max_period + 1):
         w = max(2 * p, 32)
@@ -81,7 +86,10 @@ def lyapunov_exponent(points, gamma, *, h=LYAP_FD_STEP, settings=None):
     Tangent-map method with renormalization (module docstring). Steps whose finite-difference points
     fell are skipped. Returns NaN for fewer than 2 usable steps.
     """
-    z = np.asarray(points, dtype=float)
+    _check_gamma(gamma)
+    h = _checks.positive("h", h)
+    _check_settings(settings)
+    z = _checks.points("points", points)
     n = z.shape[0]
     offsets = np.array([[h, 0.0], [-h, 0.0], [0.0, h], [0.0, -h]])
     pts = (z[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
@@ -138,9 +146,11 @@ def attractor(
     n_transient = _check_int("n_transient", n_transient, 0)
     n_samples = _check_int("n_samples", n_samples, 1)
     max_period = _check_int("max_period", max_period, 1)
-    if start is not None and not (np.shape(start) == (2,) and np.all(np.isfinite(np.asarray(start, float)))):
-        raise ValueError(f"start must be a finite point (theta1, theta1'), got {start!r}")
-    z0 = _default_start(gamma, seed, settings) if start is None else np.asarray(start, dtype=float)
+    period_tol = _checks.positive("period_tol", period_tol)
+    _check_settings(settings)
+    if start is not None:
+        start = _checks.point("start", start)
+    z0 = _default_start(gamma, seed, settings) if start is None else start
     pts, _, fall = orbit(z0[0], z0[1], gamma, int(n_transient), settings=settings)
     if fall != 0:
         return Attractor(float(gamma), pts, np.full(pts.shape[0], np.nan), 0, float("nan"), None, True)
@@ -164,11 +174,11 @@ def perturbed_starts(points, n, noise, seed=None):
     ``ValueError`` for no points or non-finite ones, ``n`` not an integer >= 0, or ``noise`` not a
     finite number >= 0.
     """
-    z = np.asarray(points, dtype=float).reshape(-1, 2)
+    z = _checks.points("points", points)
     n = _check_int("n", n, 0)
-    if z.shape[0] == 0 or not np.all(np.isfinite(z)):
+    if z.shape[0] == 0:
         raise ValueError("points must be a non-empty (m, 2) array of finite points")
-    if not (np.isfinite(noise) and noise >= 0):
+    if _checks.real("noise", noise) < 0:
         raise ValueError(f"noise must be a finite number >= 0, got {noise!r}")
     idx = np.linspace(0, z.shape[0] - 1, n).round().astype(int)
     rng = np.random.default_rng(seed)

@@ -24,9 +24,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _checks
+from ._checks import gamma as _check_gamma
+from ._checks import integer as _check_int
+from ._checks import positive as _check_positive
 from .attractor import attractor, perturbed_starts
-from .orbits import _check_int, _check_positive
-from .stride import _check_gamma, count_steps_serial, orbit, stride
+from .orbits import _slopes
+from .stride import ORBIT_N_MAX, count_steps_serial, orbit, stride
+from .stride import check_settings as _check_settings
 
 __all__ = [
     "AttractorSweep",
@@ -106,11 +111,13 @@ def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, m
     default start is tried once more. A slope where both fall, or where no start exists (no period-1
     gait to start from), is recorded as fallen. **Returns** :class:`AttractorSweep`.
     """
-    gammas = np.asarray(gammas, dtype=float).ravel()
-    for g in gammas:
-        _check_gamma(g)
-    n_transient = _check_int("n_transient", n_transient, 0)
-    n_samples = _check_int("n_samples", n_samples, 1)
+    gammas = _slopes("gammas", gammas)
+    # Checked here, not left to attractor(): its ValueErrors are caught below as "fell".
+    n_transient = _check_int("n_transient", n_transient, 0, ORBIT_N_MAX)
+    n_samples = _check_int("n_samples", n_samples, 1, ORBIT_N_MAX)
+    max_period = _check_int("max_period", max_period, 1)
+    _check_settings(settings)
+    start = None if start is None else _checks.point("start", start)
     g_n = gammas.size
     pts = np.full((g_n, n_samples, 2), np.nan)
     times = np.full((g_n, n_samples), np.nan)
@@ -118,7 +125,7 @@ def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, m
     lyap = np.full(g_n, np.nan)
     mult = np.full((g_n, 2), np.nan + 0j)
     fell = np.zeros(g_n, dtype=bool)
-    z = None if start is None else np.asarray(start, dtype=float)
+    z = start
     for i, g in enumerate(gammas):
         try:
             a = attractor(g, n_transient, n_samples, seed, start=z, max_period=max_period, settings=settings)
@@ -225,7 +232,8 @@ def transient_lifetimes(gamma, starts, n_max, *, settings=None):
     where they stopped, so ``n_max`` is not limited by its int16 counts."""
     _check_gamma(gamma)
     left = _check_int("n_max", n_max, 0)
-    z = np.array(starts, dtype=float).reshape(-1, 2)
+    _check_settings(settings)
+    z = _checks.points("starts", starts)
     total = np.zeros(z.shape[0], dtype=np.int64)
     alive = np.arange(z.shape[0])
     while left > 0 and alive.size:
@@ -255,9 +263,10 @@ def escape_paths(gamma, starts, n_max, n_back=3, *, settings=None):
     """Replay the orbits from ``starts`` ``(m, 2)`` at ``gamma`` (up to ``n_max`` steps) and keep the
     last ``n_back`` points before each fall. **Returns** :class:`EscapePaths`."""
     _check_gamma(gamma)
-    n_max = _check_int("n_max", n_max, 0)
+    n_max = _check_int("n_max", n_max, 0, ORBIT_N_MAX)
     n_back = _check_int("n_back", n_back, 1)
-    z = np.asarray(starts, dtype=float).reshape(-1, 2)
+    _check_settings(settings)
+    z = _checks.points("starts", starts)
     last = np.full((z.shape[0], n_back, 2), np.nan)
     causes = np.zeros(z.shape[0], dtype=int)
     life = np.zeros(z.shape[0], dtype=np.int64)
@@ -273,6 +282,8 @@ def attractor_survives(gamma, start, n_steps, n_seeds, *, noise=1e-9, seed=0, se
     """The crisis criterion (module docstring): ``n_seeds`` points evenly along ``start``
     (``(m, 2)`` attractor samples of a slightly smaller slope), perturbed by ``noise`` rad
     (``default_rng(seed)``), all take ``n_steps`` steps at ``gamma``. Returns bool."""
+    n_steps = _check_int("n_steps", n_steps, 0)
+    n_seeds = _check_int("n_seeds", n_seeds, 1)
     z = perturbed_starts(start, n_seeds, noise, seed)
     return bool(np.all(transient_lifetimes(gamma, z, n_steps, settings=settings) >= n_steps))
 
@@ -321,7 +332,8 @@ def fit_lifetime_exponent(gammas, mean_lifetimes, gamma_c):
     tau = np.asarray(mean_lifetimes, dtype=float).ravel()
     if g.size != tau.size or g.size < 2:
         raise ValueError("need at least two (gamma, lifetime) pairs of equal length")
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(tau)) and np.isfinite(gamma_c)):
+    gamma_c = _checks.real("gamma_c", gamma_c)
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(tau))):
         raise ValueError("gammas, lifetimes and gamma_c must be finite")
     if np.any(g <= gamma_c) or np.any(tau <= 0):
         raise ValueError("gammas must exceed gamma_c and lifetimes must be positive")

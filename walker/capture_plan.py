@@ -12,8 +12,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _checks
 from .capture import CaptureIndex, capture_index, capture_radius
 from .capture_regions import OrbitRegions, orbit_regions
+from .stride import check_settings as _check_settings
 
 __all__ = [
     "CapturePlan",
@@ -100,9 +102,22 @@ def plan_capture(
     """
     if region not in REGIONS:
         raise ValueError(f"region must be one of {REGIONS}, got {region!r}")
-    pts = np.asarray(orbit_points, dtype=float).reshape(-1, 2)
-    jac = np.asarray(orbit_jacobian, dtype=float)
-    if int(period) > 0:  # a periodic orbit: capture only where it is stable
+    _checks.gamma(gamma)
+    n_max = _checks.n_max(n_max)
+    period = _checks.integer("period", period, 0)
+    _check_settings(settings)
+    scale = _checks.positive("scale", scale)
+    if _checks.real("sample_radius", sample_radius) < 0:
+        raise ValueError(f"sample_radius must be a finite number >= 0, got {sample_radius!r}")
+    pts = _checks.points("orbit_points", orbit_points) if np.size(orbit_points) else np.empty((0, 2))
+    jac = _checks.real_array("orbit_jacobian", orbit_jacobian, "a 2x2 matrix (4 real numbers) or empty")
+    if jac.size not in (0, 4):
+        raise ValueError(
+            f"orbit_jacobian must be a 2x2 matrix (4 real numbers) or empty, got shape {jac.shape}"
+        )
+    if period > 0 and pts.shape[0] and pts.shape[0] != period:
+        raise ValueError(f"orbit_points must hold the period's {period} points, got {pts.shape[0]}")
+    if period > 0:  # a periodic orbit: capture only where it is stable
         if not stable or jac.size != 4 or pts.shape[0] == 0:
             return NO_PLAN
         p = int(pts.shape[0])
@@ -117,7 +132,7 @@ def plan_capture(
             return NO_PLAN
         return CapturePlan("orbit", pts, float(r), p, capture_index(pts, r, True, n_max), None, BALL_RULE)
     r = float(sample_radius)
-    z = np.asarray(samples if samples is not None else np.empty((0, 2)), dtype=float).reshape(-1, 2)
+    z = _checks.points("samples", samples if samples is not None else np.empty((0, 2)), finite=False)
     if not r > 0 or z.shape[0] <= int(n_max) or not np.all(np.isfinite(z)):
         return NO_PLAN
     return CapturePlan("samples", z, r, 0, capture_index(z, r, False, n_max), None, SAMPLE_RULE)

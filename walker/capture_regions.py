@@ -32,7 +32,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _checks
 from .orbits import iterate_map, map_jacobian
+from .stride import check_settings as _check_settings
 
 __all__ = ["OrbitRegions", "orbit_regions"]
 
@@ -80,9 +82,18 @@ def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32
     """:class:`OrbitRegions` of the stable period-``period`` orbit through ``points`` ((p, 2), in
     orbit order) at slope ``gamma``. Points where S^p does not contract in the adapted norm get
     radius 0. Raises ``ValueError`` for a margin outside (0, 1) or points of the wrong shape."""
-    z_all = np.asarray(points, dtype=float).reshape(-1, 2)
-    if z_all.shape[0] != int(period) or not 0.0 < margin < 1.0:
-        raise ValueError("points must be the period's (p, 2) orbit points and margin in (0, 1)")
+    _checks.gamma(gamma)
+    period = _checks.integer("period", period, 1)
+    _check_settings(settings)
+    z_all = _checks.points("points", points)
+    if z_all.shape[0] != period:
+        raise ValueError(
+            f"points must be the period's ({period}, 2) orbit points, got {z_all.shape[0]} points"
+        )
+    if not 0.0 < _checks.real("margin", margin) < 1.0:
+        raise ValueError(f"margin must be in (0, 1), got {margin!r}")
+    n_dirs = _checks.integer("n_dirs", n_dirs, 1)
+    end_tol = _checks.positive("end_tol", end_tol)
     p = z_all.shape[0]
     bases, radii, rates, reach = np.zeros((p, 2, 2)), np.zeros(p), np.ones(p), np.zeros(p)
     steps_needed = 0

@@ -11,18 +11,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _checks
+from ._checks import gamma as _check_gamma
+from ._checks import integer as _check_int
 from .orbits import (
     _CONT_STEP_SHORT,
+    TOL_MAX,
     PeriodicOrbit,
-    _check_int,
-    _check_positive,
     _continue_point,
     _seed_point,
     _solve,
     iterate_map,
     periodic_orbit,
 )
-from .stride import _check_gamma
+from .stride import check_settings as _check_settings
 
 __all__ = [
     "PeriodDoubling",
@@ -67,6 +69,8 @@ def flip_function(orbit):
     Zero exactly when a multiplier equals -1; smooth in gamma (no eigenvalue sorting involved);
     positive for a complex pair and for two real multipliers on the same side of -1.
     """
+    if not isinstance(orbit, PeriodicOrbit):
+        raise ValueError(f"orbit must be a walker.PeriodicOrbit, got {type(orbit).__name__}")
     jac = orbit.jacobian
     return float(1.0 + np.trace(jac) + np.linalg.det(jac))
 
@@ -106,6 +110,9 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
     if not lo_ < hi_:
         raise ValueError(f"need gamma_lo < gamma_hi, got [{gamma_lo!r}, {gamma_hi!r}]")
     period = _check_int("period", period, 1)
+    tol = _checks.positive("tol", tol, TOL_MAX)
+    xtol = _checks.positive("xtol", xtol)
+    _check_settings(settings)
     if isinstance(start, PeriodicOrbit) and start.gamma == gamma_lo and start.period == period:
         orb = start
     else:
@@ -177,7 +184,9 @@ def period_doubling_cascade(n=3, *, gamma_start=0.0145, settings=None, tol=1e-13
     """
     n = _check_int("n", n, 0)
     _check_gamma(gamma_start)
-    _check_positive("first_scan_step", first_scan_step)
+    _checks.positive("first_scan_step", first_scan_step)
+    tol = _checks.positive("tol", tol, TOL_MAX)
+    _check_settings(settings)
     orbit = periodic_orbit(gamma_start, 1, settings=settings, tol=tol)
     flips = []
     dg = first_scan_step

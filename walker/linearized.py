@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _checks
 from ._checks import gamma as _check_gamma
 
 __all__ = [
@@ -177,7 +178,7 @@ def solve(C1, C2, gamma, *, delta_max=DELTA_MAX, scan=DELTA_SCAN):
     ``scan`` not positive finite numbers with ``scan <= delta_max``.
     """
     g = _check_gamma(gamma)
-    dm, sc = float(delta_max), float(scan)
+    dm, sc = _checks.real("delta_max", delta_max), _checks.real("scan", scan)
     if not (math.isfinite(dm) and math.isfinite(sc) and 0.0 < sc <= dm <= 700.0 and dm / sc <= 1e6):
         raise ValueError(
             "need finite 0 < scan <= delta_max <= 700 (exp(Delta) overflows beyond) with at most 1e6 scan "
@@ -247,10 +248,9 @@ def segment_pq(gamma=PQ_GAMMA, n=201, *, reading="swapped"):
     number of points, endpoints included, uniform in x. **Returns** ``(theta1_h, dtheta1_h)``
     (rad, rad per unit time), arrays of length n, from the P end x = -0.364 to x = -0.199.
     """
-    if not abs(float(gamma) - PQ_GAMMA) <= 1e-12:  # NaN too
+    if not abs(_checks.real("gamma", gamma) - PQ_GAMMA) <= 1e-12:
         raise ValueError(f"the paper defines PQ only at gamma = {PQ_GAMMA}, got {gamma!r}")
-    if isinstance(n, bool) or not (isinstance(n, (int, np.integer)) and n >= 2):
-        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    n = _checks.integer("n", n, 2)
     x = np.linspace(PQ_THETA1[0], PQ_THETA1[1], int(n))
     y = PQ_SLOPE * x + PQ_INTERCEPT
     if reading == "swapped":

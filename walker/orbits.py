@@ -3,16 +3,17 @@
 Coordinates: a point of T(H) is ``(theta1, theta1')`` (rad, rad per sqrt(l/g)); step times are in
 units of sqrt(l/g); ``gamma`` is the slope (rad).
 
-**Jacobians** of ``S^p`` come from central differences with one Richardson extrapolation::
+**Jacobians** of ``S^p`` are products of the Jacobians of S along the orbit, each from the
+variational equations integrated with the stride (:mod:`walker.variational`: the Taylor recurrence
+carried to the tangent flow, with the heelstrike-time and jump corrections): exact up to the
+integrator's own truncation, so the multipliers of every period agree with a DOP853 variational
+integration to 1e-10 (tests/test_orbits.py, periods 1, 2 and 4). ``method="differences"`` keeps the
+former central differences with one Richardson extrapolation::
 
     D(h) = (S^p(z + h e_j) - S^p(z - h e_j)) / (2 h),     J = (4 D(h/2) - D(h)) / 3
 
-whose truncation error is O(h^4), with a large constant (S is strongly nonlinear: at the gamma =
-0.009 gait, halving h from 4e-4 down to 6e-6 changes J by 1.4e-6, 8.8e-8, 5.5e-9, 3.4e-10, 3.8e-11,
-6.5e-12, i.e. by 16x per halving until rounding shows). Rounding in S is far below its 1e-13 accuracy
-bound (the error is smooth in z), so the default ``h = 1e-5`` gives J to about 1e-11; the tests
-compare it with ``h = 2e-5`` and ``5e-6`` and with the same scheme applied to an independent
-DOP853 map. The ``8`` perturbed points of one Jacobian go through S in one vectorized call per step.
+(truncation O(h^4) with a constant that grows with p: about 1e-11 at period 1 for the default
+``h = 1e-5``, but 2.7e-7 at the period-4 orbit of gamma = 0.0178).
 
 **Default seeds.** The long-period gait (stable for small gamma) is found by natural-parameter
 continuation from ``gamma = 0.002``, where Garcia et al.'s asymptotic solution
@@ -31,16 +32,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _checks
+from ._checks import gamma as _check_gamma
 from ._checks import integer as _check_int
-from .stride import _check_gamma, stride
-
-
-def _check_positive(name, value):
-    v = float(value)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return v
-
+from .stride import check_settings as _check_settings
+from .stride import stride
+from .variational import stride_jacobian
 
 __all__ = [
     "PeriodicOrbit",
@@ -53,6 +50,13 @@ __all__ = [
 ]
 
 FD_STEP = 1e-5
+JACOBIAN_METHODS = ("variational", "differences")
+#: The largest residual bound (rad) a periodic-orbit solve accepts: a looser "orbit" is no fixed
+#: point of S^p worth the name (its multipliers would not be those of an orbit).
+TOL_MAX = 1e-8
+#: Points of an orbit this close (max norm, rad) after fewer steps than its period make its minimal
+#: period smaller: S^d returns within it (the same rule as the attractor's period detection).
+PERIOD_TOL = 1e-9
 _LONG_GAIT_GAMMA0 = 0.002
 _LONG_GAIT_COEF = 0.970
 _SHORT_GAIT_GAMMA0 = 0.009
@@ -111,9 +115,8 @@ def iterate_map(points, gamma, n, *, settings=None):
     """
     n = _check_int("n", n, 0)
     _check_gamma(gamma)
-    z = np.array(points, dtype=float).reshape(-1, 2)
-    if not np.all(np.isfinite(z)):
-        raise ValueError("theta1 and dtheta1 must be finite (NaN or inf given)")
+    _check_settings(settings)
+    z = _checks.points("points", points)
     times = np.full((z.shape[0], n), np.nan)
     fell = np.zeros(z.shape[0], dtype=bool)
     for k in range(n):
@@ -130,22 +133,40 @@ def iterate_map(points, gamma, n, *, settings=None):
     return z, times, fell
 
 
-def map_jacobian(z, gamma, period=1, *, h=FD_STEP, settings=None):
+def map_jacobian(z, gamma, period=1, *, method="variational", h=FD_STEP, settings=None):
     """Jacobian of ``S^period`` at the point ``z = (theta1, theta1')`` (2x2, dimensionless).
 
-    Richardson-extrapolated central differences with steps ``h`` and ``h/2`` (module docstring).
-    Returns NaN entries when a perturbed point falls within ``period`` steps.
+    ``method="variational"`` (default): the product of S's Jacobians from the variational equations
+    along the ``period`` steps from ``z`` (module docstring), NaN when the walker falls within them;
+    ``"differences"``: Richardson-extrapolated central differences with steps ``h`` and ``h/2``
+    (rad), NaN when a perturbed point falls.
     """
     _check_gamma(gamma)
     period = _check_int("period", period, 1)
-    h = _check_positive("h", h)
-    z = np.asarray(z, dtype=float)
+    if method not in JACOBIAN_METHODS:
+        raise ValueError(f"method must be one of {JACOBIAN_METHODS}, got {method!r}")
+    h = _checks.positive("h", h)
+    _check_settings(settings)
+    z = _checks.point("z", z)
+    if method == "variational":
+        return _variational_jacobian(z, gamma, period, settings)
     eye = np.eye(2)
     offsets = np.concatenate([s * hh * eye for hh in (h, 0.5 * h) for s in (1.0, -1.0)])
     end, _, _ = iterate_map(z + offsets, gamma, period, settings=settings)
     d_h = (end[0:2] - end[2:4]).T / (2.0 * h)
     d_h2 = (end[4:6] - end[6:8]).T / h
     return (4.0 * d_h2 - d_h) / 3.0
+
+
+def _variational_jacobian(z, gamma, period, settings):
+    jac = np.eye(2)
+    a, b = float(z[0]), float(z[1])
+    for _ in range(period):
+        a, b, _, fall, j = stride_jacobian(a, b, gamma, settings=settings)
+        if fall:
+            return np.full((2, 2), np.nan)
+        jac = j @ jac
+    return jac
 
 
 def _multipliers(jac):
@@ -167,14 +188,18 @@ def _newton(z0, gamma, period, tol, settings, max_iter=40):
             return z, res
         jac = map_jacobian(z, gamma, period, settings=settings)
         if not np.all(np.isfinite(jac)):
-            raise ValueError(f"Newton at gamma={gamma}: finite-difference point fell near {z}")
+            raise ValueError(
+                f"Newton at gamma={gamma}: the orbit from {z} fell (no finite Jacobian of S^{period})"
+            )
         dz = np.linalg.solve(jac - np.eye(2), -F)
         # Damping: halve the step until the new point still takes `period` steps.
         for _ in range(30):
             if not iterate_map(z + dz, gamma, period, settings=settings)[2][0]:
                 break
             dz *= 0.5
-        if np.max(np.abs(dz)) <= 1e-15 * max(1.0, float(np.max(np.abs(z)))) and res <= 1e3 * tol:
+        if np.max(np.abs(dz)) <= 1e-15 * max(1.0, float(np.max(np.abs(z)))) and res <= min(
+            1e3 * tol, TOL_MAX
+        ):
             # At the rounding floor of S: accept a residual slightly above tol.
             return z, res
         z = z + dz
@@ -184,9 +209,26 @@ def _newton(z0, gamma, period, tol, settings, max_iter=40):
     )
 
 
+def _minimal_period(pts, end):
+    """The smallest ``d`` dividing the period with ``S^d`` back at the first point within PERIOD_TOL
+    (``pts``: the period's points in order, ``end``: S^period of the first)."""
+    p = pts.shape[0]
+    every = np.vstack([pts, end[None, :]])
+    for d in range(1, p):
+        if p % d == 0 and np.max(np.abs(every[d] - every[0])) <= PERIOD_TOL:
+            return d
+    return p
+
+
 def _solve(guess, gamma, period, tol, settings):
     z, res = _newton(guess, gamma, period, tol, settings)
-    pts, times, _ = _orbit_points(z, gamma, period, settings)
+    pts, times, end = _orbit_points(z, gamma, period, settings)
+    d = _minimal_period(pts, end)
+    if d < period:
+        raise ValueError(
+            f"period={period}: the orbit found at gamma={gamma} has minimal period {d} "
+            f"(S^{d} returns to its point within {PERIOD_TOL:g} rad); ask for period={d}"
+        )
     jac = map_jacobian(z, gamma, period, settings=settings)
     mult = _multipliers(jac)
     return PeriodicOrbit(
@@ -244,21 +286,24 @@ def periodic_orbit(gamma, period=1, guess=None, *, settings=None, tol=1e-13):
     **Arguments**: ``gamma``: slope (rad); ``period``: number of steps; ``guess``: a point
     ``(theta1, theta1')`` of the orbit (or a ``(period, 2)`` array, whose first row is used); when
     None: the long-period gait by continuation (period 1), or the last point of a transient on the
-    attractor (period > 1), see the module docstring. ``tol``: residual bound (rad).
+    attractor (period > 1), see the module docstring. ``tol``: residual bound (rad, in
+    ``(0, TOL_MAX = 1e-8]``).
 
     **Returns** a :class:`PeriodicOrbit`. Raises ``ValueError`` when Newton fails (a fall, or no
-    convergence within 40 iterations).
+    convergence within 40 iterations), and when the orbit it finds has a smaller minimal period
+    than ``period`` (e.g. the period-1 gait, found again as a period-2 orbit).
     """
     _check_gamma(gamma)
     period = _check_int("period", period, 1)
-    _check_positive("tol", tol)
+    tol = _checks.positive("tol", tol, TOL_MAX)
+    _check_settings(settings)
     if guess is None:
         if period == 1:
             z0 = _long_gait_point(gamma, tol, settings)
         else:
             z0 = _attractor_seed(gamma, period, tol, settings)
     else:
-        z0 = np.asarray(guess, dtype=float).reshape(-1, 2)[0]
+        z0 = _checks.point("guess", guess, rows=True)
     return _solve(z0, gamma, period, tol, settings)
 
 
@@ -268,12 +313,15 @@ def short_period_orbit(gamma, guess=None, *, settings=None, tol=1e-13):
     Without ``guess``: continuation from Garcia et al.'s approximate point ``(0.1939, -0.2039)`` at
     gamma = 0.009 in steps of at most 5e-4. **Returns** a :class:`PeriodicOrbit`.
     """
+    _check_gamma(gamma)
+    tol = _checks.positive("tol", tol, TOL_MAX)
+    _check_settings(settings)
     if guess is None:
         z0 = _continue_point(
             np.array(_SHORT_GAIT_GUESS), _SHORT_GAIT_GAMMA0, gamma, 1, _CONT_STEP_SHORT, tol, settings
         )
     else:
-        z0 = np.asarray(guess, dtype=float).reshape(-1, 2)[0]
+        z0 = _checks.point("guess", guess, rows=True)
     return _solve(z0, gamma, 1, tol, settings)
 
 
@@ -282,7 +330,20 @@ def _seed_point(start, gamma, period, tol, settings):
         return periodic_orbit(gamma, period, settings=settings, tol=tol).points[0]
     if isinstance(start, PeriodicOrbit):
         return start.points[0]
-    return np.asarray(start, dtype=float).reshape(-1, 2)[0]
+    return _checks.point("start", start, rows=True)
+
+
+def _slopes(name, gammas):
+    """``gammas`` as a non-empty 1-D float array of slopes, each in (0, 0.1)."""
+    try:
+        g = np.asarray(gammas, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be slopes (rad) in (0, 0.1), got {gammas!r}") from None
+    if g.size == 0:
+        raise ValueError(f"{name} must hold at least one slope")
+    for x in g:
+        _check_gamma(x)
+    return g
 
 
 def continue_orbits(gammas, period=1, start=None, *, settings=None, tol=1e-13):
@@ -292,12 +353,10 @@ def continue_orbits(gammas, period=1, start=None, *, settings=None, tol=1e-13):
     ``gammas[0]``, or None (:func:`periodic_orbit` defaults). Each solve is seeded by a secant
     extrapolation of the last two converged solutions. **Returns** an :class:`OrbitBranch`.
     """
-    gammas = np.asarray(gammas, dtype=float).ravel()
-    if gammas.size == 0:
-        raise ValueError("gammas must hold at least one slope")
-    for g in gammas:
-        _check_gamma(g)
+    gammas = _slopes("gammas", gammas)
     period = _check_int("period", period, 1)
+    tol = _checks.positive("tol", tol, TOL_MAX)
+    _check_settings(settings)
     n = gammas.size
     pts = np.full((n, period, 2), np.nan)
     times = np.full((n, period), np.nan)

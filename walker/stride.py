@@ -12,10 +12,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
 
+from . import _checks
 from ._checks import gamma as _check_gamma
 from ._checks import n_max as _check_n_max
+from ._jit import njit, prange
 from .capture import NO_CAPTURE, CaptureIndex, capture_index, captured
 from .integrate import (
     DEFAULT_DT_SCAN,
@@ -41,6 +42,8 @@ __all__ = [
     "count_steps",
     "count_steps_serial",
     "orbit",
+    "ORBIT_N_MAX",
+    "check_settings",
 ]
 
 
@@ -88,10 +91,20 @@ DEFAULT_SETTINGS = IntegratorSettings()
 COUNTING_SETTINGS = DEFAULT_SETTINGS
 
 
+def check_settings(value):
+    """``value``: None (the defaults) or an :class:`IntegratorSettings`, returned as is; ValueError
+    (one line) otherwise."""
+    if value is not None and not isinstance(value, IntegratorSettings):
+        raise ValueError(
+            f"settings must be a walker.IntegratorSettings or None, got {_checks.describe(value)}"
+        )
+    return value
+
+
 def _settings(settings, t_max):
-    s = DEFAULT_SETTINGS if settings is None else settings
+    s = DEFAULT_SETTINGS if check_settings(settings) is None else settings
     if t_max is not None:
-        s = IntegratorSettings(s.order, s.tol, s.h_max, float(t_max), s.dt_scan)
+        s = IntegratorSettings(s.order, s.tol, s.h_max, _checks.positive("t_max", t_max), s.dt_scan)
     return s
 
 
@@ -351,8 +364,14 @@ def _orbit(th, dth, gamma, n, order, tol, h_max, t_max, dt_scan, out, out_t):
     return n, FALL_NONE
 
 
+# The longest orbit one call computes (steps; 160 MB of points), and the steps one kernel call takes:
+# between chunks control returns to Python, so that Ctrl-C stops a long orbit within a second or so.
+ORBIT_N_MAX = 10_000_000
+_ORBIT_CHUNK = 4096
+
+
 def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
-    """Iterate S ``n`` times from one point.
+    """Iterate S ``n`` times from one point (``0 <= n <= ORBIT_N_MAX = 10^7``).
 
     **Returns** ``(points, step_times, fall)``: ``points`` of shape ``(k + 1, 2)`` with
     ``(theta1, theta1')`` on T(H) for the ``k <= n`` steps taken, their durations (length ``k``),
@@ -362,10 +381,17 @@ def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
     th, dth = _check_points(theta1, dtheta1)
     if th.shape != ():
         raise ValueError("orbit takes a single starting point")
-    if isinstance(n, (bool, np.bool_)) or not (isinstance(n, (int, np.integer)) and n >= 0):
-        raise ValueError(f"n must be an integer >= 0, got {n!r}")
+    n = _checks.integer("n", n, 0, ORBIT_N_MAX)
     s = _settings(settings, t_max)
     out = np.full((n + 1, 2), np.nan)
     out_t = np.full(n, np.nan)
-    k, f = _orbit(float(th), float(dth), gamma, int(n), *s.args(), out, out_t)
-    return out[: k + 1], out_t[:k], int(f)
+    done, f = 0, FALL_NONE
+    out[0] = float(th), float(dth)
+    while done < n:
+        m = min(_ORBIT_CHUNK, n - done)
+        # the kernel writes its start again (the same values) at row 0 of its slice
+        k, f = _orbit(out[done, 0], out[done, 1], gamma, m, *s.args(), out[done : done + m + 1], out_t[done:])
+        done += k
+        if f != FALL_NONE:
+            break
+    return out[: done + 1], out_t[:done], int(f)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _checks
 from ..frames import FRAMES, from_frame
 
 __all__ = ["FRAMES"]
@@ -23,10 +24,11 @@ def _spacing(a, name):
     return h
 
 
-def _check_grid(mask, x, y):
-    mask = np.asarray(mask)
-    if mask.shape != (np.size(y), np.size(x)):
-        raise ValueError(f"mask shape {mask.shape} must be (len(y), len(x)) = ({np.size(y)}, {np.size(x)})")
+def _check_grid(mask, x, y, name="mask"):
+    """``mask`` as a boolean array of shape ``(len(y), len(x))`` (a float mask would count NaN in)."""
+    mask = _checks.mask(name, mask)
+    if mask.ndim != 2 or mask.shape != (np.size(y), np.size(x)):
+        raise ValueError(f"{name} shape {mask.shape} must be (len(y), len(x)) = ({np.size(y)}, {np.size(x)})")
     return mask
 
 

@@ -15,11 +15,15 @@ def area(mask, x, y, frame="section"):
 
     ``mask[j, i]`` is the cell centred at ``(x[i], y[j])``. ``frame="section"``: cell area ``dx dy``;
     ``frame="rotated"``: ``du dv / 2`` (the Jacobian of ``(u, v) -> (theta1, theta1')`` is 1/2).
-    Returns ``count * cell area`` (float).
+    Returns ``count * cell area`` (float). Raises ``ValueError`` for a mask that is not boolean (a
+    float mask would count NaN as inside) or not of shape ``(len(y), len(x))``.
     """
+    return _area(mask, x, y, frame, "mask")
+
+
+def _area(mask, x, y, frame, name):
     _check_frame(frame)
-    mask = _check_grid(mask, x, y).astype(bool)
-    return float(np.count_nonzero(mask)) * _cell_area(x, y, frame)
+    return float(np.count_nonzero(_check_grid(mask, x, y, name))) * _cell_area(x, y, frame)
 
 
 def area_with_error(
@@ -36,8 +40,8 @@ def area_with_error(
     refinement ratio ``r = h_coarse/h_fine`` (from the x spacings), and the error
     ``|A_fine - A_coarse|/(r^p - 1)``. Units: rad^2 (section).
     """
-    a_f = area(mask_fine, x_fine, y_fine, frame)
-    a_c = area(mask_coarse, x_coarse, y_coarse, frame)
+    a_f = _area(mask_fine, x_fine, y_fine, frame, "mask_fine")
+    a_c = _area(mask_coarse, x_coarse, y_coarse, frame, "mask_coarse")
     diff = a_f - a_c
     if order is None:
         return a_f, abs(diff)

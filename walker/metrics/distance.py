@@ -6,6 +6,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
+
 __all__ = ["NearestComplement", "distance_to_complement"]
 
 
@@ -35,7 +37,7 @@ def distance_to_complement(points_theta1, points_dtheta1, mask, theta1_grid, dth
     """
     from scipy.spatial import cKDTree
 
-    mask = np.asarray(mask, dtype=bool)
+    mask = _checks.mask("mask", mask)
     tg = np.asarray(theta1_grid, dtype=float)
     dg = np.asarray(dtheta1_grid, dtype=float)
     if tg.ndim == 1 and dg.ndim == 1:

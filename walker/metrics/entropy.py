@@ -7,6 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
+
 __all__ = ["BasinEntropy", "basin_entropy", "step_classes"]
 
 
@@ -35,13 +37,11 @@ def basin_entropy(labels, box):
     its pixels carrying label ``j``. ``labels``: 2-D integer (or bool) array; for walker grids build
     them with :func:`step_classes`. Returns :class:`BasinEntropy` (entropies in nats).
     """
-    labels = np.asarray(labels)
-    if labels.ndim != 2:
-        raise ValueError("labels must be a 2-D array")
-    box = int(box)
+    labels = _checks.labels("labels", labels)
     ny, nx = labels.shape
-    if box < 2 or box > min(ny, nx):
-        raise ValueError(f"box must be in [2, {min(ny, nx)}], got {box}")
+    if min(ny, nx) < 2:
+        raise ValueError(f"labels must be at least 2 x 2 for a box of 2, got shape {labels.shape}")
+    box = _checks.integer("box", box, 2, min(ny, nx))
     by, bx = ny // box, nx // box
     _, inv = np.unique(labels[: by * box, : bx * box], return_inverse=True)
     codes = inv.reshape(by * box, bx * box)
@@ -71,9 +71,13 @@ def step_classes(steps, in_basin, n_classes):
     basin check) falls after >= K steps for any K <= n_max.
     """
     steps = np.asarray(steps)
-    in_basin = np.asarray(in_basin, dtype=bool)
-    K = int(n_classes)
-    if not 0 <= K <= 32766:  # labels are int16, K + 1 included
-        raise ValueError(f"n_classes must be in [0, 32766], got {n_classes!r}")
+    if steps.dtype.kind not in "iu":
+        raise ValueError(f"steps must be an integer array of step counts, got dtype {steps.dtype}")
+    if steps.size and steps.min() < 0:
+        raise ValueError(f"steps must be step counts >= 0, got a count of {steps.min()}")
+    in_basin = _checks.mask("in_basin", in_basin)
+    if in_basin.shape != steps.shape:
+        raise ValueError(f"in_basin must have the shape of steps {steps.shape}, got {in_basin.shape}")
+    K = _checks.integer("n_classes", n_classes, 0, 32766)  # labels are int16, K + 1 included
     lab = np.minimum(steps, K).astype(np.int16)
     return np.where(in_basin, np.int16(K + 1), lab).astype(np.int16)

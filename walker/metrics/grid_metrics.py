@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
 from ..model import wcs
 from .areas import area_with_error
 from .entropy import BasinEntropy, basin_entropy, step_classes
@@ -82,20 +83,41 @@ def grid_metrics(
     n_bins: int,
     alpha_fit: str = "linear",
     alpha_tol: float = LINEAR_REGION_TOL,
+    n_max: int | None = None,
 ) -> GridMetrics:
-    """Every number of :class:`GridMetrics` from one steps grid (``steps``, ``in_basin``: 2-D
-    ``(len(y), len(x))`` arrays on the uniform cell-centre axes ``x``, ``y`` of ``frame``) at slope
-    ``gamma`` (rad). ``alpha_fit``: ``"linear"`` (fit on the largest linear region of log f,
-    relative tolerance ``alpha_tol``) or ``"all"`` (every shift with f > 0)."""
+    """Every number of :class:`GridMetrics` from one steps grid (``steps``: integer counts >= 0,
+    ``in_basin``: boolean; 2-D ``(len(y), len(x))`` arrays on the uniform cell-centre axes ``x``,
+    ``y`` of ``frame``) at slope ``gamma`` (rad). ``alpha_fit``: ``"linear"`` (fit on the largest
+    linear region of log f, relative tolerance ``alpha_tol``) or ``"all"`` (every shift with f > 0).
+    ``n_max``: the grid's step cap; ``None``: the largest count, where B is not empty (its points
+    walked ``n_max`` steps), else unknown. Counts above it, ``n_preimages > n_max - 1`` (S^-n(D) is
+    ``steps >= n + 1``) and ``n_classes > n_max`` are refused."""
     if alpha_fit not in ALPHA_FITS:
         raise ValueError(f"alpha_fit must be one of {ALPHA_FITS}, got {alpha_fit!r}")
     steps = np.asarray(steps)
-    in_b = np.asarray(in_basin, dtype=bool)
+    if steps.dtype.kind not in "iu" or steps.ndim != 2:
+        raise ValueError(f"steps must be a 2-D integer array of step counts, got {_checks.describe(steps)}")
+    if steps.size and steps.min() < 0:
+        raise ValueError(f"steps must be step counts >= 0, got a count of {steps.min()}")
+    in_b = _checks.mask("in_basin", in_basin)
+    if in_b.shape != steps.shape:
+        raise ValueError(f"in_basin must have the shape of steps {steps.shape}, got {in_b.shape}")
+    _checks.gamma(gamma)
+    if n_max is not None:
+        n_max = _checks.n_max(n_max)
+        if steps.size and steps.max() > n_max:
+            raise ValueError(f"steps must be at most n_max = {n_max}, got a count of {steps.max()}")
+    elif in_b.any():
+        n_max = int(steps.max())
+    cap = _checks.N_MAX if n_max is None else n_max
+    n_pre = _checks.integer("n_preimages", n_preimages, 0, cap - 1)
+    n_classes = _checks.integer("n_classes", n_classes, 0, cap)
+    entropy_box = _checks.integer("entropy_box", entropy_box, 2)
+    n_bins = _checks.integer("n_bins", n_bins, 1)
 
     def area(mask):
         return area_with_error(mask, x, y, mask[::2, ::2], x[::2], y[::2], frame)
 
-    n_pre = int(n_preimages)
     a_d, e_d = area(steps >= 1)
     a_b, e_b = area(in_b)
     pre = [area(steps >= n + 1) for n in range(1, n_pre + 1)]

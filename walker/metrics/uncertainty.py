@@ -8,6 +8,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _checks
+
 __all__ = [
     "UncertaintyFit",
     "LINEAR_REGION_TOL",
@@ -39,12 +41,8 @@ def uncertainty_fraction(labels, ks):
     on one region (no edge bias between different eps). ``labels``: 2-D integer (or bool) array;
     ``ks``: positive integers. Returns an array of fractions (dimensionless), one per k.
     """
-    labels = np.asarray(labels)
-    if labels.ndim != 2:
-        raise ValueError("labels must be a 2-D array")
-    ks = np.asarray(ks, dtype=int).ravel()
-    if ks.size == 0 or np.any(ks < 1):
-        raise ValueError("ks must be positive integers")
+    labels = _checks.labels("labels", labels)
+    ks = _shifts(ks)
     kmax = int(ks.max())
     ny, nx = labels.shape
     if ny <= 2 * kmax or nx <= 2 * kmax:
@@ -106,7 +104,7 @@ def linear_region(x, y, tol=LINEAR_REGION_TOL):
         raise ValueError("x and y must have the same length, at least 2")
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.diff(x) > 0)):
         raise ValueError("x must be finite and strictly increasing, y finite")
-    if not 0.0 < tol < 1.0:
+    if not 0.0 < _checks.real("tol", tol) < 1.0:
         raise ValueError(f"tol must be in (0, 1), got {tol!r}")
     s = np.diff(y) / np.diff(x)
     starts = [0]
@@ -120,9 +118,22 @@ def linear_region(x, y, tol=LINEAR_REGION_TOL):
     return starts[k], ends[k]
 
 
+def _shifts(ks):
+    """``ks`` as a non-empty 1-D int array of positive integer shifts (pixels)."""
+    arr = np.asarray(ks)
+    if arr.dtype.kind not in "iu" or arr.ndim > 1 or arr.size == 0 or np.any(arr < 1):
+        raise ValueError(
+            f"ks must be a non-empty 1-D array of positive integer shifts, got {_checks.describe(ks)}"
+        )
+    return arr.astype(int).ravel()
+
+
 def _check_dx(dx):
-    if not (np.isfinite(dx) and dx > 0):
-        raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}")
+    try:
+        ok = _checks.positive("dx", dx)
+    except ValueError:
+        raise ValueError(f"dx must be a positive finite grid spacing, got {dx!r}") from None
+    return ok
 
 
 def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None, tol=LINEAR_REGION_TOL):
@@ -144,8 +155,8 @@ def uncertainty_exponent(labels, dx, ks=None, *, fit_range=None, tol=LINEAR_REGI
     with f > 0 are left to fit.
     """
     _check_dx(dx)  # before measuring f
-    labels = np.asarray(labels)
-    ks = default_ks(labels.shape) if ks is None else np.unique(np.asarray(ks, dtype=int))
+    labels = _checks.labels("labels", labels)
+    ks = default_ks(labels.shape) if ks is None else np.unique(_shifts(ks))
     return fit_uncertainty(ks, dx, uncertainty_fraction(labels, ks), fit_range=fit_range, tol=tol)
 
 
@@ -155,7 +166,14 @@ def fit_uncertainty(ks, dx, f, *, fit_range=None, tol=LINEAR_REGION_TOL):
     ``fit_range`` and ``tol`` as there. Returns an :class:`UncertaintyFit`; raises the same
     ``ValueError``s. (Several fits of one grid's f(eps) measure it once.)"""
     _check_dx(dx)
-    ks, f = np.asarray(ks, dtype=int), np.asarray(f, dtype=float)
+    ks = _shifts(ks)
+    if not np.all(np.diff(ks) > 0):
+        raise ValueError("ks must be strictly increasing shifts")
+    f = _checks.real_array("f", f, "a 1-D array of fractions in [0, 1], one per shift").ravel()
+    if f.size != ks.size:
+        raise ValueError(f"f must hold one fraction per shift: {ks.size} shifts, got {f.size} fractions")
+    if not np.all((f >= 0) & (f <= 1)):
+        raise ValueError("f must be fractions in [0, 1] (NaN refused)")
     eps = ks * float(dx)
     sel = f > 0
     if isinstance(fit_range, str):
@@ -167,7 +185,11 @@ def fit_uncertainty(ks, dx, f, *, fit_range=None, tol=LINEAR_REGION_TOL):
             sel = np.zeros_like(sel)
             sel[idx[a : b + 1]] = True
     elif fit_range is not None:
-        sel &= (ks >= fit_range[0]) & (ks <= fit_range[1])
+        if not (isinstance(fit_range, (tuple, list)) and len(fit_range) == 2):
+            raise ValueError(f"fit_range must be None, 'linear' or (k_min, k_max), got {fit_range!r}")
+        lo = _checks.integer("fit_range k_min", fit_range[0], 1)
+        hi = _checks.integer("fit_range k_max", fit_range[1], lo)
+        sel &= (ks >= lo) & (ks <= hi)
     if np.count_nonzero(sel) < 2:
         raise ValueError("need at least two shifts with f > 0 inside the fit range")
     lx, ly = np.log(eps[sel]), np.log(f[sel])

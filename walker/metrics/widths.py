@@ -31,7 +31,7 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     g = _check_gamma(gamma)
     if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
         raise ValueError(f"n_bins must be an integer >= 1, got {n_bins!r}")
-    mask = _check_grid(mask, x, y).astype(bool)
+    mask = _check_grid(mask, x, y)
     T1, D1 = _section_coords(x, y, frame)
     if theta1_range is None:
         theta1_range = (float(T1.min()), float(T1.max()))
