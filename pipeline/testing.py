@@ -1,8 +1,10 @@
-"""Helpers for the pipeline's tests (like ``xarray.testing``): run the CLI, compare stores bit for bit."""
+"""Helpers for the pipeline's tests (like ``xarray.testing``): run the CLI, compare stores bit for bit
+(same machine) or summarize them for a reference recorded on another (``store_summary``)."""
 
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import socket
 import subprocess
@@ -18,6 +20,12 @@ __all__ = [
     "statuses",
     "free_port",
     "local_cluster",
+    "array_summary",
+    "store_summary",
+    "summary_values",
+    "store_key",
+    "SUMMARY_SAMPLES",
+    "SUMMARY_QUANTILES",
 ]
 
 
@@ -38,11 +46,11 @@ def run_cli(args, cwd, *, env=None, timeout=300) -> subprocess.CompletedProcess:
 
 
 def statuses(stdout: str) -> dict:
-    """``{stage: [status, ...]}`` from the CLI's result listing (lines ``  <stage> <status> <path>``)."""
+    """``{stage: [status, ...]}`` from the CLI's store list (lines ``  <stage> <status> [grid] <path>``)."""
     out: dict = {}
     for line in stdout.splitlines():
         parts = line.split()
-        if line.startswith("  ") and len(parts) == 3 and parts[1] in ("computed", "resumed", "cached"):
+        if line.startswith("  ") and len(parts) >= 3 and parts[1] in ("computed", "resumed", "cached"):
             out.setdefault(parts[0], []).append(parts[1])
     return out
 
@@ -134,3 +142,76 @@ def local_cluster(
     finally:
         _stop(procs)
         log.close()
+
+
+# Cross-machine references (tests/data/reference.json): floats differ in their last bits where libm
+# or the CPU differ, so a store is recorded as values to compare with a tolerance, not as digests.
+SUMMARY_SAMPLES = 64
+SUMMARY_QUANTILES = (0.0, 0.01, 0.1, 0.25, 0.5, 0.75, 0.9, 0.99, 1.0)
+
+
+def _packed(a: np.ndarray) -> str:
+    import base64
+    import zlib
+
+    return base64.b64encode(zlib.compress(np.ascontiguousarray(a).tobytes(), 9)).decode("ascii")
+
+
+def array_summary(a, *, samples=SUMMARY_SAMPLES) -> dict:
+    """A JSON-able record of one array for comparison across machines: ``dtype``, ``shape`` and
+
+    - integer and bool arrays: ``values``, every element (exact; :func:`summary_values` decodes it);
+    - string arrays: ``values``, the list of its elements;
+    - float arrays: ``nan``, the NaN mask (as ``values``); ``every`` and ``sample``, the flat elements
+      ``0, every, 2 every, ...`` (at most ``samples`` of them, None for NaN; ``every`` is prime to
+      the size); ``mean``, ``std`` and ``quantiles`` at :data:`SUMMARY_QUANTILES` of the finite
+      elements (None when none is finite or when ``sample`` holds every element)."""
+    a = np.asarray(a)
+    out = {"dtype": a.dtype.str, "shape": list(a.shape)}
+    if a.dtype.kind in "biu":
+        out["values"] = _packed(a.astype(a.dtype.newbyteorder("<")))
+    elif a.dtype.kind in "US":
+        out["values"] = a.ravel().tolist()
+    elif a.dtype.kind == "f":
+        flat = a.ravel().astype(float)
+        fin = flat[np.isfinite(flat)]
+        # The smallest stride >= size / samples prime to the size: on a grid the sample then walks
+        # through every column instead of repeating a few (a stride of 16 on 32 x 32 hits two).
+        every = max(1, -(-flat.size // samples))
+        while math.gcd(every, flat.size) > 1:
+            every += 1
+        out["nan"] = _packed(np.isnan(flat))
+        out["every"] = every
+        out["sample"] = [None if np.isnan(x) else float(x) for x in flat[::every]]
+        stats = fin.size > 0 and every > 1  # a sample of every element says all the statistics do
+        out["mean"] = float(fin.mean()) if stats else None
+        out["std"] = float(fin.std()) if stats else None
+        out["quantiles"] = np.quantile(fin, SUMMARY_QUANTILES).tolist() if stats else None
+    else:
+        raise ValueError(f"array dtype must be integer, bool, string or float, got {a.dtype}")
+    return out
+
+
+def summary_values(record: dict) -> np.ndarray:
+    """The exact elements :func:`array_summary` packed: the integer or bool array itself, or a float
+    record's NaN mask (flat)."""
+    import base64
+    import zlib
+
+    raw = zlib.decompress(base64.b64decode(record["values" if "values" in record else "nan"]))
+    if "values" not in record:
+        return np.frombuffer(raw, dtype=bool)
+    return np.frombuffer(raw, dtype=np.dtype(record["dtype"]).newbyteorder("<")).reshape(record["shape"])
+
+
+def store_summary(path, *, skip=("done", "tile_checksum"), samples=SUMMARY_SAMPLES) -> dict:
+    """``{array name: array_summary}`` for every array of a store but the resume bookkeeping in ``skip``."""
+    return {
+        name: array_summary(a, samples=samples) for name, a in store_arrays(path).items() if name not in skip
+    }
+
+
+def store_key(path) -> str:
+    """``<stage>/gamma=<slope>`` of a store path ``.../store/<stage>/gamma=<slope>-<key>.zarr``."""
+    stage, name = str(path).rstrip("/").split("/")[-2:]
+    return f"{stage}/{name.split('-')[0]}"
