@@ -15,7 +15,16 @@ from omegaconf import DictConfig
 
 from .config import CONF_DIR, ConfigError, register, shape_error, validate
 
-__all__ = ["main", "check", "check_sweep", "sweep_jobs", "flags_first", "storage_error", "version_line"]
+__all__ = [
+    "main",
+    "check",
+    "check_sweep",
+    "sweep_jobs",
+    "flags_first",
+    "help_page",
+    "storage_error",
+    "version_line",
+]
 
 log = logging.getLogger("pipeline")
 
@@ -42,6 +51,8 @@ _INFO_VALUES = {"all", "config", "defaults", "defaults-tree", "plugins", "search
 _SWITCHES = {"-h", "--help", "--hydra-help", "--version", "--resolve", "-r", "--run", "-m", "--multirun"}
 _SWITCHES |= {"-sc", "--shell-completion"}
 _KNOWN = _VALUED | _INFO | _SWITCHES
+# Options of a run whose config is conf/config.yaml: the CLI checks it before Hydra writes anything.
+_RUN_OPTIONS = {"-m", "--multirun", "-r", "--run"}
 
 
 def _option(a: str) -> tuple[str, bool]:
@@ -120,15 +131,19 @@ def _job(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
     from .config import apply_grid_choice
-    from .tasks import check_plan, run_task
+    from .tasks import check_plan, read_sections, run_summary, run_task, unused_line
 
+    overrides = HydraConfig.get().overrides.task
     try:
-        c = apply_grid_choice(validate(cfg), HydraConfig.get().overrides.task)
+        c = apply_grid_choice(validate(cfg, sections=read_sections), overrides)
         check_plan(c)
     except ConfigError as exc:
         # SystemExit passes through Hydra's job runner without its "Error executing job" report.
         print(str(exc), file=sys.stderr)
         raise SystemExit(2) from None
+    unused = unused_line(c, overrides)
+    if unused:  # before the run, which may take minutes
+        print(unused, flush=True)
     run_dir = HydraConfig.get().runtime.output_dir
     from .engine import ClusterError
 
@@ -142,53 +157,27 @@ def _job(cfg: DictConfig) -> None:
         # are left incomplete (never read as results) and resumable: rerun the same command.
         print(storage_error(exc), file=sys.stderr)
         raise SystemExit(2) from None
-    results = runner.results
-    counts = {s: sum(r.status == s for r in results) for s in ("computed", "resumed", "cached")}
-    from .store import normalize_root
-
-    root = normalize_root(c["output"]["root"]) + "/store"
-    print(
-        f"results: {root} ({counts['computed']} computed, {counts['resumed']} resumed, "
-        f"{counts['cached']} cached)"
-    )
-    for r in results:
-        print(f"  {r.stage:<10} {r.status:<8} {r.path}")
+    stores, findings, error = run_summary(c, runner)
+    print("\n".join(stores))
     print(f"run dir (logs, figures): {os.path.abspath(run_dir)}")
-    _report_task(c, runner, HydraConfig.get().overrides.task)
-
-
-def _report_task(c: dict, runner, overrides) -> None:
-    """What a task found that its stores hold (the crisis: gamma_c and the period doublings), and
-    the overrides it did not use; an unfound gamma_c is an error (exit 1, the store kept)."""
-    from .store import read_attrs
-    from .tasks import unused_overrides
-
-    unused = unused_overrides(c, overrides, runner.jobs)
-    if unused:
-        print(f"not used by task={c['task']}: {' '.join(unused)} (no store this task made reads them)")
-    sweep = [r for r in runner.results if r.stage == "sweep"]
-    if sweep:
-        a = read_attrs(sweep[-1].path) or {}
-        doublings = ", ".join(f"{g:.6g}" for g in a.get("period_doublings", [])) or "none located"
-        print(f"period doublings at gamma = {doublings}")
-        if a.get("crisis_error"):
-            print(f"crisis error: gamma_c not found: {a['crisis_error']}", file=sys.stderr)
-            raise SystemExit(1)
-        lo, hi = a["gamma_c_lo"], a["gamma_c_hi"]
-        print(
-            f"boundary crisis: gamma_c = {a['gamma_c']:.8g} in [{lo:.8g}, {hi:.8g}] ({a['crisis_criterion']})"
-        )
+    if findings:
+        print("\n".join(findings))
+    if error:  # gamma_c not found: exit 1, the store kept
+        print(error, file=sys.stderr)
+        raise SystemExit(1)
 
 
 def check(overrides=(), *, check_dask: bool = False):
     """Compose ``overrides`` as the CLI would and check them as a run would before it writes
-    anything (:func:`pipeline.config.compose`, then :func:`pipeline.tasks.check_plan`); returns the
-    composed DictConfig. Any mistake raises :class:`~pipeline.config.ConfigError` with the one line
-    the CLI prints."""
+    anything (:func:`pipeline.config.compose`, the sections the task reads, then
+    :func:`pipeline.tasks.check_plan`); returns the composed DictConfig. Any mistake raises
+    :class:`~pipeline.config.ConfigError` with the one line the CLI prints."""
     from .config import apply_grid_choice, compose, to_plain
-    from .tasks import check_plan
+    from .config.preflight import check_run_dirs
+    from .tasks import check_plan, read_sections
 
-    cfg = compose(overrides, check_dask=check_dask)
+    check_run_dirs(overrides)
+    cfg = compose(overrides, check_dask=check_dask, sections=read_sections)
     check_plan(apply_grid_choice(to_plain(cfg), overrides))
     return cfg
 
@@ -213,13 +202,48 @@ def sweep_jobs(overrides: list[str]) -> list[list[str]]:
 
 def check_sweep(args: list[str]) -> None:
     """Every job of a ``--multirun`` sweep checked as its run would be, before the first one starts
-    (a bad value in one job must not leave the others' stores half made). ConfigError otherwise."""
+    (a bad value in one job must not leave the others' stores half made), and no two jobs alike
+    (``gamma=0.016,0.016``). ConfigError otherwise."""
+    from .config import to_plain
+
     overrides = [a for a in args if not a.startswith("-")]
+    seen: list[tuple[dict, list[str]]] = []
     for job in sweep_jobs(overrides):
         try:
-            check(job, check_dask=True)
+            cfg = to_plain(check(job, check_dask=True))
         except ConfigError as exc:
             raise ConfigError(f"{exc} [in the sweep's job {' '.join(job)}]") from None
+        twin = next((j for c, j in seen if c == cfg), None)
+        if twin is not None:
+            what = (
+                f"the sweep would run its job {' '.join(job)} twice"
+                if twin == job
+                else f"the sweep's jobs {' '.join(twin)} and {' '.join(job)} are the same run"
+            )
+            raise ConfigError(f"config error: {what}; give each value of a comma list once")
+        seen.append((cfg, job))
+
+
+def help_page() -> str:
+    """``--help``: the tasks, config groups, keys set most and quick forms
+    (:func:`pipeline.config.help.help_text` with the composed defaults)."""
+    from .config import compose, to_plain
+    from .config.help import help_text
+
+    return help_text(to_plain(compose([], preflight=False)))
+
+
+def _kernel_cache() -> None:
+    """A writable directory for numba's compiled kernels before a run starts (a temporary one, with
+    a one-line notice, where neither the package directory nor the user cache is writable);
+    ConfigError (one line: set NUMBA_CACHE_DIR) where none is. --help, --version and config errors
+    never get here: they load no numba."""
+    from walker._cache_guard import KernelCacheError, prepare_kernel_cache
+
+    try:
+        prepare_kernel_cache()
+    except KernelCacheError as exc:
+        raise ConfigError(f"setup error: {exc}") from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -232,11 +256,21 @@ def main(argv: list[str] | None = None) -> int:
     register()
     try:
         args = flags_first(list(sys.argv[1:] if argv is None else argv))
-        if any(a.startswith("-") and _option(a)[0] == "--version" for a in args):
+        options = {_option(a)[0] for a in args if a.startswith("-")}
+        if "--version" in options:
             print(version_line())  # Hydra's own --version prints only Hydra's
             return 0
-        if _is_multirun(args) and not any(a in ("-h", "--help", "--hydra-help") for a in args):
-            check_sweep(args)
+        if options & {"-h", "--help"}:
+            print(help_page())  # Hydra's would print the whole config: 180 lines
+            return 0
+        if options <= _RUN_OPTIONS:  # a run (not --cfg, --info, another config dir): checked first
+            if _is_multirun(args):
+                check_sweep(args)
+            else:
+                # The scheduler's handshake is left to the job: distributed imported before Hydra
+                # sets up logging keeps a handler of its own, and its log lines would go to stderr.
+                check([a for a in args if not a.startswith("-")])
+            _kernel_cache()
         sys.argv = [sys.argv[0], *args]
         _app()
     except ConfigError as exc:

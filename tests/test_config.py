@@ -184,15 +184,22 @@ def test_cli_reads_overrides_after_multirun(tmp_path):
 
 
 def test_cli_help_names_the_app_and_its_tasks(tmp_path):
+    from pipeline.config.help import TASK_HELP
+
     res = run_cli(["--help"], tmp_path, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stdout.startswith("walkbasin:")
     assert "--multirun" in res.stdout
-    # the header's task list is written by hand in conf/config.yaml: it must name every task there is
     line = next(ln for ln in res.stdout.splitlines() if ln.startswith("task="))
     listed = [w.split()[0] for w in line[len("task=") :].split("|")]
-    assert sorted(listed) == sorted(TASKS), line
-    assert "grid: default" in res.stdout  # Hydra's list of config groups is still there
+    assert listed == list(TASKS), line
+    assert "basin (default)" in line
+    # each task's line is written by hand in pipeline/config/help.py: one for every task there is
+    assert list(TASK_HELP) == list(TASKS)
+    for task in TASKS:
+        assert f"  {task} " in res.stdout, task
+    assert "grid: default, " in res.stdout and "(default: default)" in res.stdout  # the groups
+    assert "--cfg job" in res.stdout  # where the whole config went
 
 
 def test_cli_version_names_walkbasin(tmp_path):

@@ -121,8 +121,12 @@ def test_fuzz_every_key(cwd, key, value):
         ["integrator.tol=1e400"],
         ["output.root=" + "x" * 300],
         ["output.root="],
-        ["sweep.lifetime_offsets=[0.5]"],
+        ["task=crisis", "sweep.lifetime_offsets=[0.5]"],
         ["figures.only=[nope]"],
+        ["task=terrain", "terrain.sigmas=[0.002,0.002]"],
+        ["task=terrain", "terrain.sigmas=[]"],
+        ["output.root=/"],
+        ["hydra.run.dir=/"],
         ["gamma=${oc.env:NOPE_WALKBASIN}"],
         ["attractor.seed=" + "9" * 30],
     ],
@@ -139,8 +143,9 @@ CLI_BAD = [
     ["integrator.t_max=1e9"],
     ["output.root=" + "y" * 300],
     ["gamma=${oc.env:NOPE_WALKBASIN}"],
-    ["sweep.lifetime_offsets=[0.5]"],
+    ["task=crisis", "sweep.lifetime_offsets=[0.5]"],
     ["grid.u=[0.0,nan]"],
+    ["output.root=/"],
 ]
 
 

@@ -18,16 +18,3 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
-  help:
-    app_name: walkbasin
-    header: |
-      walkbasin: the basin of attraction of passive dynamic walking (Obayashi et al.), stage by stage.
-
-      python -m pipeline [key=value ...] [--multirun]   (docs/configuration.md documents every key)
-      task=basin (default: every data stage for gamma) | crisis | figures | paper | metrics-table | terrain
-    footer: |
-      Examples: python -m pipeline grid=smoke
-                python -m pipeline gamma=0.016,0.0178,0.019 --multirun
-                python -m pipeline +experiment=paper
-                python -m pipeline +experiment=terrain
-      --cfg job prints the composed config without running; --hydra-help shows Hydra's own options.

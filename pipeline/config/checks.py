@@ -14,6 +14,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from .roots import ROOT_REFUSED, is_fs_root
+
 __all__ = [
     "ConfigError",
     "fail",
@@ -227,14 +229,17 @@ class Text(Check):
 
 @dataclass(frozen=True)
 class ListOf(Check):
-    """A list whose every element passes ``item``."""
+    """A list whose every element passes ``item``; ``unique``: no element twice (each names a store,
+    a coordinate or a file of its own: a repeat would compute it twice or index it twice)."""
 
     item: Check = Check()
     empty: str = ""
+    unique: bool = True
 
     @property
     def text(self) -> str:
-        return f"a list of {self.item.text}" + (f" ({self.empty})" if self.empty else "")
+        notes = [n for n in (self.empty, "no repeats" if self.unique else "") if n]
+        return f"a list of {self.item.text}" + (f" ({', '.join(notes)})" if notes else "")
 
     def __call__(self, key, value, cfg):
         if not isinstance(value, (list, tuple)):
@@ -244,6 +249,12 @@ class ListOf(Check):
                 self.item(key, v, cfg)
             except ConfigError:
                 fail(key, self.text, v)
+        if self.unique:
+            seen = []
+            for v in value:
+                if v in seen:  # == : 0.002 and 2e-3 are one slope spread
+                    fail(key, f"{self.text}; {v!r} is given twice", list(value))
+                seen.append(v)
 
 
 @dataclass(frozen=True)
@@ -279,11 +290,15 @@ class Root(Check):
     """A directory path or an fsspec URL: non-empty, no NUL, at most :data:`MAX_ROOT_BYTES` bytes and
     names of at most :data:`MAX_NAME_BYTES` (whether it can be written is the preflight's)."""
 
-    text: str = "a writable directory path (created if needed) or an fsspec URL (s3://...)"
+    text: str = (
+        "a writable directory path (created if needed; not the file-system root) or an fsspec URL (s3://...)"
+    )
 
     def __call__(self, key, value, cfg):
         if not isinstance(value, str) or not value.strip() or "\0" in value:
             fail(key, "a non-empty directory path", value)
+        if is_fs_root(value):
+            fail(key, ROOT_REFUSED, value)
         raw = value.encode(errors="replace")
         if len(raw) > MAX_ROOT_BYTES or any(len(p) > MAX_NAME_BYTES for p in raw.split(b"/")):
             fail(

@@ -8,7 +8,7 @@ import os
 import re
 
 from .checks import ConfigError, suggestion
-from .keys import unknown_key_message
+from .keys import GROUPS_NEEDING_PLUS, group_message, unknown_key_message
 from .presets import CONF_DIR, known_presets
 from .validate import to_plain, validate
 
@@ -60,6 +60,10 @@ def shape_error(exc: BaseException) -> str:
     if m:
         cause = next((t for t in texts[1:] if t.strip()), "wrong type").strip().splitlines()[0]
         return f"config error: {m.group(1)} must match the schema's type ({cause})"
+    m = re.search(r"Could not override '(\w+)'\. No match in the defaults list", text)
+    if m and m.group(1) in GROUPS_NEEDING_PLUS:  # group=NAME for +group=NAME
+        name = re.search(rf"use \+{m.group(1)}=(\S+)", text)
+        return group_message(m.group(1), name.group(1) if name else "NAME")
     if key and ("not in struct" in text or "Could not override" in text or "Could not append" in text):
         return unknown_key_message(key)
     first = text.strip().splitlines()[0] if text.strip() else type(exc).__name__
@@ -107,24 +111,26 @@ def _compose_raw(overrides):
         raise ConfigError(shape_error(exc)) from None
 
 
-def compose(overrides=(), *, check_dask: bool = False, preflight: bool = True):
-    """Compose ``overrides`` as the CLI would and validate the result; returns the DictConfig.
-    Any mistake raises :class:`ConfigError` with the one line the CLI prints. Touches no storage
-    (the ``output.root`` probe removes what it creates)."""
+def compose(overrides=(), *, check_dask: bool = False, preflight: bool = True, sections=None):
+    """Compose ``overrides`` as the CLI would and validate the result (``sections``: those checked,
+    as :func:`~pipeline.config.validate`'s); returns the DictConfig. Any mistake raises
+    :class:`ConfigError` with the one line the CLI prints. Touches no storage (the ``output.root``
+    probe removes what it creates)."""
     from hydra.core.global_hydra import GlobalHydra
 
     GlobalHydra.instance().clear()
     try:
         cfg = _compose_raw(overrides)
-        validate(cfg, check_dask=check_dask, preflight=preflight)
+        validate(cfg, check_dask=check_dask, preflight=preflight, sections=sections)
     finally:
         GlobalHydra.instance().clear()
     return cfg
 
 
-def compose_plain(overrides=(), gamma: float | None = None) -> dict:
-    """The resolved, validated plain config for CLI-style ``overrides`` (and ``gamma``)."""
+def compose_plain(overrides=(), gamma: float | None = None, *, sections=None) -> dict:
+    """The resolved, validated plain config for CLI-style ``overrides`` (and ``gamma``); ``sections``
+    as :func:`~pipeline.config.validate`'s (the CLI passes :func:`pipeline.tasks.read_sections`)."""
     from .grids import apply_grid_choice
 
     ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
-    return apply_grid_choice(to_plain(compose(ov, check_dask=False)), ov)
+    return apply_grid_choice(to_plain(compose(ov, check_dask=False, sections=sections)), ov)

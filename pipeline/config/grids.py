@@ -11,6 +11,7 @@ from functools import cache
 
 import walker.grid as wgrid
 
+from .keys import schema_tree
 from .presets import known_grids, preset_path
 from .schema import GridConf
 
@@ -23,6 +24,7 @@ __all__ = [
     "with_terrain_grid",
     "apply_grid_choice",
     "relevant_grid",
+    "grid_label",
     "window",
     "axes",
     "points",
@@ -132,6 +134,23 @@ def relevant_grid(grid: dict) -> dict:
     elif not grid.get("refine_audit", 0.0):
         unused += ("refine_audit",)
     return {k: v for k, v in grid.items() if k not in unused}
+
+
+def grid_label(grid: dict) -> str:
+    """A grid in a few words: the name of its window, then its shape (``"section 32x32"``,
+    ``"zoom_fig05b 1024x1024"``). The window is named by its frame where it is that frame's default
+    window, else by the preset that has it, else ``"<frame> window"`` (one set by hand)."""
+    rows, cols = grid["shape"]
+    name = f"{grid['frame']} window"
+    if window(grid) == window({**schema_tree()["grid"], "frame": grid["frame"]}):
+        name = grid["frame"]
+    else:
+        for preset in known_grids():
+            g = _merged_grid(preset)
+            if g["frame"] == grid["frame"] and window(g) == window(grid):
+                name = preset
+                break
+    return f"{name} {rows}x{cols}"
 
 
 def window(grid: dict) -> tuple[tuple[float, float], tuple[float, float]]:

@@ -7,7 +7,7 @@ from functools import cache
 
 from .checks import suggestion
 
-__all__ = ["known_keys", "schema_tree", "unknown_key_message"]
+__all__ = ["known_keys", "schema_tree", "unknown_key_message", "group_message"]
 
 
 @cache
@@ -31,13 +31,28 @@ def known_keys(prefix: str = "") -> list[str]:
 def unknown_key_message(dotted: str) -> str:
     """One line for an unknown key: the key, the closest known one, and the keys allowed next to it."""
     parent, _, leaf = dotted.rpartition(".")
+    if not parent and leaf in GROUPS_NEEDING_PLUS:
+        return group_message(leaf, "NAME")
     allowed = known_keys(parent)
     where = f"under {parent!r}" if parent else "at the top level"
     hint = suggestion(leaf, allowed)
-    if not parent and leaf in _GROUPS_NEEDING_PLUS:
-        hint = f"; a config group that is not in the defaults is selected with a plus: +{leaf}=NAME"
     return f"config error: unknown key {dotted!r}{hint}; keys allowed {where}: {', '.join(allowed)}"
 
 
 # Groups of conf/ with no default: Hydra selects them only as +group=name.
-_GROUPS_NEEDING_PLUS = ("experiment",)
+GROUPS_NEEDING_PLUS = ("experiment",)
+
+
+def group_message(group: str, name: str) -> str:
+    """One line for ``group=name`` where ``group`` is a config group with no default (Hydra takes
+    only ``+group=name`` there): the form to write and the presets there are."""
+    from .presets import known_presets
+
+    presets = known_presets(group)
+    fix = f"+{group}={name}"
+    if name not in presets and name != "NAME":
+        fix = f"+{group}=NAME; {name!r} is not one of its presets{suggestion(name, presets)}"
+    return (
+        f"config error: {group} is a config group with no default: select a preset with a plus, {fix} "
+        f"({group} presets: {' | '.join(presets)})"
+    )

@@ -11,9 +11,9 @@ import os
 import uuid
 
 from .checks import fail
-from .roots import is_url, normalize_root
+from .roots import ROOT_REFUSED, is_fs_root, is_url, normalize_root
 
-__all__ = ["preflight", "check_root", "check_scheduler", "SCHEDULER_TIMEOUT"]
+__all__ = ["preflight", "check_root", "check_run_dirs", "check_scheduler", "SCHEDULER_TIMEOUT"]
 
 SCHEDULER_TIMEOUT = 5.0  # seconds for a dask scheduler to complete its handshake and say who it is
 
@@ -38,12 +38,15 @@ def _check_url(key: str, url: str) -> None:
 
 
 def check_root(key: str, root: str) -> None:
-    """``root`` (a path or URL) can be written: a temp dir in its nearest existing ancestor (or a
-    probe object at a URL) is created and removed at once."""
+    """``root`` (a path or URL) can be written: not the file-system root, not an existing file, and
+    a temp dir in its nearest existing ancestor (or a probe object at a URL) is created and removed
+    at once."""
     absolute = normalize_root(root)
     if is_url(absolute):
         _check_url(key, root)
         return
+    if is_fs_root(absolute):
+        fail(key, ROOT_REFUSED, root)
     p = absolute
     while not os.path.exists(p):
         parent = os.path.dirname(p)
@@ -59,6 +62,33 @@ def check_root(key: str, root: str) -> None:
         os.rmdir(tempfile.mkdtemp(prefix=".walkbasin-check-", dir=p))
     except (OSError, ValueError):
         fail(key, "a writable directory (or one that can be created)", root)
+
+
+# Hydra's directories a command line may set: Hydra creates them (config, log) before a job runs.
+RUN_DIR_KEYS = ("hydra.run.dir", "hydra.sweep.dir")
+
+
+def check_run_dirs(overrides) -> None:
+    """The directories Hydra will write, where ``overrides`` (``key=value`` strings) set them: each
+    must pass :func:`check_root` (not ``/``, not a file, writable). Values with an interpolation
+    (``${now:...}``) are checked by Hydra when it resolves them. Raises :class:`ConfigError`."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    for o in overrides:
+        key = o.lstrip("+~").split("=", 1)[0]
+        if key not in RUN_DIR_KEYS or "=" not in o:
+            continue
+        try:
+            value = OverridesParser.create().parse_override(o).value()
+        except HydraException:
+            continue  # composing reports it, with its own line
+        for v in getattr(value, "list", [value]):  # a sweep's choices (a,b), or the one value
+            if not isinstance(v, str) or "${" in v:
+                continue
+            if not v.strip():
+                fail(key, "a non-empty directory path", v)
+            check_root(key, v)
 
 
 def check_scheduler(key: str, address: str, timeout: float = SCHEDULER_TIMEOUT) -> None:

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["is_url", "normalize_root"]
+__all__ = ["is_url", "normalize_root", "is_fs_root", "ROOT_REFUSED"]
+
+ROOT_REFUSED = "a directory below the file-system root (a run writes a tree of directories there)"
 
 
 def is_url(path: str) -> bool:
@@ -19,3 +21,12 @@ def normalize_root(root: str) -> str:
     if str(root).startswith("file://"):
         root = str(root)[len("file://") :]
     return str(root).rstrip("/") if is_url(root) else os.path.abspath(root)
+
+
+def is_fs_root(path: str) -> bool:
+    """True for a local path that is the file-system root (``/``, ``//``, ``/tmp/..``, ``file:///``,
+    a link to ``/``): a run would scatter its directories there."""
+    if is_url(normalize_root(path)):
+        return False
+    real = os.path.realpath(normalize_root(path))
+    return os.path.dirname(real) == real

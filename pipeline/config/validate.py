@@ -9,7 +9,7 @@ from .checks import ConfigError, fail
 from .keys import schema_tree, unknown_key_message
 from .schema import Config
 
-__all__ = ["validate", "to_plain", "schema_fields"]
+__all__ = ["validate", "check_sections", "to_plain", "schema_fields", "RUN_SECTIONS"]
 
 
 def to_plain(cfg) -> dict:
@@ -75,9 +75,27 @@ def _get(c: dict, dotted: str):
     return c
 
 
-def validate(cfg, *, check_dask: bool = True, preflight: bool = True) -> dict:
+# Sections that say what to run, where and how, read by every run: always checked.
+RUN_SECTIONS = ("output", "dask", "figures", "experiment")
+
+
+def _always(name: str) -> bool:
+    """A top-level key (``gamma``, ``task``, ``stages``) or a section of :data:`RUN_SECTIONS`."""
+    return name in RUN_SECTIONS or _section_class(_FIELDS[name]) is None
+
+
+_FIELDS = {f.name: f for f in dataclasses.fields(Config)}
+
+
+def validate(cfg, *, check_dask: bool = True, preflight: bool = True, sections=None) -> dict:
     """Check every value of a composed config; raise :class:`ConfigError` (one line) on the first bad
     one. Returns the plain config.
+
+    ``sections``: the stage sections the run reads (names such as ``"metrics"``), or a function of
+    the plain config returning them (called once the top-level keys and :data:`RUN_SECTIONS` are
+    valid; it may raise :class:`ConfigError` itself); the other stage sections are not checked,
+    since no store of this run reads them (``grid.shape=[1,1] stages=[steps]`` is not refused by a
+    metrics bound). None: every section.
 
     ``preflight`` then runs :func:`pipeline.config.preflight.preflight`: ``output.root`` must be
     writable (a probe created and removed) and, with ``check_dask``, a dask scheduler must answer at
@@ -87,8 +105,24 @@ def validate(cfg, *, check_dask: bool = True, preflight: bool = True) -> dict:
     tree = schema_tree()
     _check_unknown(c, tree)
     _check_missing(c, tree)
+    check_sections(c, [n for n in _FIELDS if _always(n)])
+    wanted = sections(c) if callable(sections) else sections
+    check_sections(c, [n for n in _FIELDS if not _always(n) and (wanted is None or n in wanted)])
+    if preflight:
+        from .preflight import preflight as run_preflight
+
+        run_preflight(c, check_dask=check_dask)
+    return c
+
+
+def check_sections(c: dict, names) -> None:
+    """Check the fields, then the relations, of each top-level key or section in ``names`` of the
+    plain config ``c`` (in the schema's order). Raises :class:`ConfigError` on the first bad one."""
+    names = set(names)
     section = None
     for dotted, f, cls in schema_fields():
+        if dotted.split(".")[0] not in names:
+            continue
         if cls is not section:
             _relations(section, c)
             section = cls
@@ -96,11 +130,6 @@ def validate(cfg, *, check_dask: bool = True, preflight: bool = True) -> dict:
         if check is not None:
             check(dotted, _get(c, dotted), c)
     _relations(section, c)
-    if preflight:
-        from .preflight import preflight as run_preflight
-
-        run_preflight(c, check_dask=check_dask)
-    return c
 
 
 def _relations(cls, c: dict) -> None:

@@ -14,7 +14,6 @@ stage's own functions. :meth:`Runner.ensure` is the whole algorithm:
 from __future__ import annotations
 
 import logging
-import os
 import time
 from dataclasses import dataclass
 
@@ -50,6 +49,7 @@ class Runner:
         self.executor = executor
         self.results: list[Result] = []
         self.jobs: list[tuple[str, dict]] = []  # (stage, config) of every store ensured, cached ones too
+        self.configs: dict[str, dict] = {}  # store path -> the config it was ensured under (first)
         self._memo: dict[str, Result] = {}
 
     def ensure(self, stage_name: str, cfg: dict) -> Result:
@@ -78,6 +78,7 @@ class Runner:
         log.info("%-10s %s: %s in %.2f s%s -> %s", st.name, where, status, res.seconds, extra, path)
         self._memo[key] = res
         self.results.append(res)
+        self.configs[path] = cfg
         return res
 
     def _state(self, st, path, key, code) -> tuple[str, bool]:
@@ -122,8 +123,9 @@ class Runner:
         if state == "complete":
             return "cached", 0
         gamma = cfg["gamma"] if st.per_gamma else None
-        attrs = store.provenance(st.name, gamma, OmegaConf.to_yaml(stage_config(st.name, cfg)), key, code)
-        attrs["inputs"] = str({n: os.path.basename(p) for n, p in inputs.items()})
+        attrs = store.provenance(
+            st.name, gamma, OmegaConf.to_yaml(stage_config(st.name, cfg)), key, code, inputs
+        )
         datasets = {label: store.open_dataset(p) for label, p in inputs.items()}
         if not st.tiled:
             ds = st.build(cfg, datasets)

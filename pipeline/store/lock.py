@@ -1,8 +1,9 @@
 """One writer per store on a POSIX file system: ``<path>.lock``, created with ``O_CREAT | O_EXCL``.
 
 A second process on the same store waits, then finds the store complete. A lock left by a process
-that died on this host (SIGKILL) is broken; one from another host is waited for. At a URL there is
-no ``O_EXCL``: no lock (one writer per store is the user's to arrange there).
+that died on this host (SIGKILL) is broken; one from another host is waited for. Breakers take
+turns on ``<path>.lock.break``, which the last of them removes (and the next run, if a SIGKILL left
+it). At a URL there is no ``O_EXCL``: no lock (one writer per store is the user's to arrange there).
 """
 
 from __future__ import annotations
@@ -58,6 +59,7 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
         with os.fdopen(fd, "w") as f:
             f.write(me)
         break
+    _remove_idle_guard(lock_path + ".break")  # a breaker's, left by a SIGKILL
     try:
         yield
     finally:
@@ -66,9 +68,69 @@ def lock(path: str, timeout: float = 3600.0, poll: float = 0.2):
 
 
 def clear_stale_lock(path: str) -> None:
-    """Remove ``<path>.lock`` if the process that held it died on this host (tidying after a crash)."""
-    if not is_url(path) and os.path.exists(path + ".lock"):
+    """Remove ``<path>.lock`` if the process that held it died on this host, and a breakers' guard
+    ``<path>.lock.break`` that no process holds (tidying after a crash: SIGKILL while breaking)."""
+    if is_url(path):
+        return
+    if os.path.exists(path + ".lock"):
         _break_if_stale(path + ".lock")
+    _remove_idle_guard(path + ".lock.break")
+
+
+@contextlib.contextmanager
+def _guard(guard_path: str):
+    """Hold the breakers' guard file ``guard_path`` (flock, exclusive) and remove it on leaving.
+
+    Removing it while held is safe because every holder checks, once it has the flock, that the
+    file it locked is still the one at ``guard_path`` (same inode); a breaker that locked a removed
+    file opens the path again. So no guard outlives the breakers that used it."""
+    import fcntl
+
+    while True:
+        fd = os.open(guard_path, os.O_CREAT | os.O_RDWR, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            if _same_file(fd, guard_path):
+                break
+        except BaseException:
+            os.close(fd)
+            raise
+        os.close(fd)  # locked a guard another breaker removed meanwhile: take the new one
+    try:
+        yield
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(guard_path)
+        os.close(fd)  # closing releases the flock
+
+
+def _same_file(fd: int, path: str) -> bool:
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return False
+    own = os.fstat(fd)
+    return (st.st_ino, st.st_dev) == (own.st_ino, own.st_dev)
+
+
+def _remove_idle_guard(guard_path: str) -> None:
+    """Remove ``guard_path`` if it exists and no breaker holds it (a flock taken without waiting)."""
+    import fcntl
+
+    try:
+        fd = os.open(guard_path, os.O_RDWR)
+    except FileNotFoundError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:  # a breaker holds it: it removes it when done
+        os.close(fd)
+        return
+    try:
+        if _same_file(fd, guard_path):
+            os.remove(guard_path)
+    finally:
+        os.close(fd)
 
 
 def _break_if_stale(lock_path: str) -> None:
@@ -80,13 +142,10 @@ def _break_if_stale(lock_path: str) -> None:
         return  # vanished, or being written right now: look again next poll
     if host != socket.gethostname() or _pid_alive(int(pid)):
         return
-    import fcntl
-
     # Breakers on this host take turns (flock is released by the kernel if a breaker dies), and each
     # re-reads the lock under that turn: a fresh lock created after a first breaker removed the
     # stale one is never removed by a second breaker that had read the stale content.
-    with open(lock_path + ".break", "a") as guard:
-        fcntl.flock(guard, fcntl.LOCK_EX)
+    with _guard(lock_path + ".break"):
         try:
             with open(lock_path) as f:
                 if f.read() != content:
@@ -94,5 +153,3 @@ def _break_if_stale(lock_path: str) -> None:
             os.remove(lock_path)
         except FileNotFoundError:
             return
-        finally:
-            fcntl.flock(guard, fcntl.LOCK_UN)

@@ -22,7 +22,7 @@ from ..report import write_json, write_report
 from ..store import open_dataset
 from .report_numbers import REPORT_GAMMAS, crisis_numbers, per_gamma_numbers
 
-__all__ = ["draw_all", "draw_specs", "need_config", "store_grid"]
+__all__ = ["draw_all", "draw_specs", "figure_jobs", "need_config", "need_jobs", "store_grid"]
 
 log = logging.getLogger("pipeline")
 
@@ -77,6 +77,7 @@ def _record(number, shown, path, ds) -> dict:
         "error": _jsonable(shown.error),
         "units": number.units,
         "text": shown.text,
+        "reason": shown.reason,  # why a value or error above is null (None when none is)
         "note": number.note,
         "how": number.how,
         "store": path,
@@ -90,13 +91,34 @@ def _titles(fig) -> list[str]:
     return [t for ax in fig.axes for t in (ax.get_title(), ax.get_title("left")) if t]
 
 
-def draw_all(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
-    """Draw every figure of the paper (or those in ``figures.only``) into ``<run_dir>/figures``, then
-    write ``report.json`` and ``report.html`` with the key numbers per slope and of the crisis."""
+def _selection(cfg: dict) -> tuple[list, dict, dict]:
+    """``(specs, per_gamma, crisis)`` of task=figures: every figure of the paper (or those in
+    ``figures.only``) and, when all are drawn, the report's numbers per slope and of the crisis."""
     only = set(cfg["figures"]["only"])
     specs = [spec for spec in FIGURES if not only or spec.name in only]
     per_gamma = {} if only else {f"{g:g}": per_gamma_numbers(g) for g in REPORT_GAMMAS}
-    return draw_specs(runner, cfg, specs, run_dir, per_gamma, {} if only else crisis_numbers())
+    return specs, per_gamma, {} if only else crisis_numbers()
+
+
+def need_jobs(cfg: dict, specs, per_gamma: dict, crisis: dict) -> list[tuple[str, dict]]:
+    """``(stage, config)`` of every store :func:`draw_specs` opens for these arguments, in the order
+    it opens them (each once)."""
+    needs = [n for spec in specs for n in spec.needs]
+    needs += [number.need for row in per_gamma.values() for number in row.values()]
+    needs += [number.need for number in crisis.values()]
+    return [(n.stage, need_config(cfg, n)) for n in dict.fromkeys(needs)]
+
+
+def figure_jobs(cfg: dict) -> list[tuple[str, dict]]:
+    """``(stage, config)`` of every store task=figures opens (:func:`need_jobs` of its selection)."""
+    return need_jobs(cfg, *_selection(cfg))
+
+
+def draw_all(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
+    """Draw every figure of the paper (or those in ``figures.only``) into ``<run_dir>/figures``, then
+    write ``report.json`` and ``report.html`` with the key numbers per slope and of the crisis."""
+    specs, per_gamma, crisis = _selection(cfg)
+    return draw_specs(runner, cfg, specs, run_dir, per_gamma, crisis)
 
 
 def draw_specs(runner: Runner, cfg: dict, specs, run_dir: str, per_gamma: dict, crisis: dict) -> list[dict]:

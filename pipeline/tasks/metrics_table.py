@@ -12,7 +12,7 @@ from ..engine import Runner
 from ..store import open_dataset
 from .basin import gammas
 
-__all__ = ["TABLE_COLUMNS", "table_rows", "write_table", "metrics_table"]
+__all__ = ["TABLE_COLUMNS", "table_rows", "write_table", "metrics_jobs", "metrics_table"]
 
 log = logging.getLogger("pipeline")
 
@@ -72,11 +72,14 @@ def write_table(rows: list[dict], outdir) -> tuple[str, str]:
     return csv_path, md_path
 
 
+def metrics_jobs(cfg: dict) -> list[tuple[str, dict]]:
+    """``(stage, config)`` of the stores of task=metrics-table: the metrics store of each slope."""
+    return [("metrics", with_overrides(cfg, g)) for g in gammas(cfg)]
+
+
 def metrics_table(runner: Runner, cfg: dict, run_dir: str) -> tuple[str, str]:
     """Metrics for every gamma (computing what is missing), then the table in ``run_dir``."""
-    data = {
-        float(g): open_dataset(runner.ensure("metrics", with_overrides(cfg, g)).path) for g in gammas(cfg)
-    }
+    data = {float(c["gamma"]): open_dataset(runner.ensure(s, c).path) for s, c in metrics_jobs(cfg)}
     paths = write_table(table_rows(data), run_dir)
     log.info("metrics table: %s, %s", *paths)
     return paths

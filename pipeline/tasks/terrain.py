@@ -8,9 +8,9 @@ from ..config import with_overrides, with_terrain_grid
 from ..engine import Runner
 from ..figures import Need, Number, terrain_specs
 from .basin import gammas
-from .figures import draw_specs
+from .figures import draw_specs, need_jobs
 
-__all__ = ["terrain_jobs", "terrain", "terrain_numbers"]
+__all__ = ["terrain_jobs", "terrain_plan", "terrain", "terrain_numbers"]
 
 
 def terrain_jobs(cfg: dict) -> list[tuple[str, dict]]:
@@ -40,6 +40,7 @@ def terrain_numbers(gamma: float, sigmas) -> dict:
             need,
             f"item:chain_mean:{k}",
             "steps",
+            error=f"item:chain_error:{k}",
             fmt=".4g",
         )
         out[f"lambda2, sigma={s:g}"] = Number(
@@ -48,10 +49,20 @@ def terrain_numbers(gamma: float, sigmas) -> dict:
     return out
 
 
+def _selection(cfg: dict) -> tuple[list, dict, dict]:
+    """``(specs, per_gamma, crisis)`` of task=terrain: its figures and each slope's report row."""
+    t = cfg["terrain"]
+    specs = terrain_specs(gammas(cfg), t["sigmas"], t["map_sigma"])
+    return specs, {f"{g:g}": terrain_numbers(g, t["sigmas"]) for g in gammas(cfg)}, {}
+
+
+def terrain_plan(cfg: dict) -> list[tuple[str, dict]]:
+    """``(stage, config)`` of every store task=terrain ensures or opens, in order."""
+    return terrain_jobs(cfg) + need_jobs(cfg, *_selection(cfg))
+
+
 def terrain(runner: Runner, cfg: dict, run_dir: str) -> list[dict]:
     for stage, c in terrain_jobs(cfg):
         runner.ensure(stage, c)
-    t = cfg["terrain"]
-    specs = terrain_specs(gammas(cfg), t["sigmas"], t["map_sigma"])
-    per_gamma = {f"{g:g}": terrain_numbers(g, t["sigmas"]) for g in gammas(cfg)}
-    return draw_specs(runner, cfg, specs, run_dir, per_gamma, {})
+    specs, per_gamma, crisis = _selection(cfg)
+    return draw_specs(runner, cfg, specs, run_dir, per_gamma, crisis)

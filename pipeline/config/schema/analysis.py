@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from walker.limits import CELLS_MAX, CELLS_MIN
+
 from ..checks import Choice, Integer, ListOf, Number, Pair, Window, fail
 from ..presets import known_grids
 from .fields import SLOPE, check_tiling, meta
@@ -51,7 +53,7 @@ class PreimageConf:
 
     @staticmethod
     def relations(p: dict, cfg: dict) -> None:
-        check_tiling("preimage", p["shape"], p["chunk"])
+        check_tiling("preimage.", p["shape"], p["chunk"])
 
 
 @dataclass
@@ -229,7 +231,8 @@ class TerrainConf:
         default=0, metadata=meta("key of the slopes' counter-based stream (Philox)", Integer(0, 2**63 - 1))
     )
     chain_cells: int = field(
-        default=256, metadata=meta("Markov chain: cells per axis of its box", Integer(8, 2048))
+        default=256,
+        metadata=meta("Markov chain: cells per axis of its box", Integer(CELLS_MIN, CELLS_MAX)),
     )
     chain_samples: int = field(
         default=1, metadata=meta("Markov chain: sample points per cell edge", Integer(1, 8))
@@ -260,7 +263,7 @@ class TerrainConf:
     def relations(t: dict, cfg: dict) -> None:
         if not t["sigmas"]:
             fail("terrain.sigmas", "a non-empty list of slope spreads", t["sigmas"])
-        check_tiling("terrain.map", t["map_shape"], t["map_chunk"])
+        check_tiling("terrain.map_", t["map_shape"], t["map_chunk"])
         if t["map_survive"] > t["map_n_max"]:
             fail(
                 "terrain.map_survive",

@@ -19,13 +19,15 @@ def meta(doc: str, check) -> dict:
 
 
 def check_tiling(prefix: str, shape, chunk) -> None:
-    """Refuse a ``prefix.shape`` of more than :data:`MAX_POINTS` points, or a ``prefix.chunk`` that does
-    not divide it exactly or gives more than :data:`MAX_TILES` tiles (raises ``ConfigError``)."""
+    """Refuse a ``<prefix>shape`` of more than :data:`MAX_POINTS` points, or a ``<prefix>chunk`` that
+    does not divide it exactly or gives more than :data:`MAX_TILES` tiles (raises ``ConfigError``);
+    ``prefix`` ends with its separator: ``"grid."``, ``"terrain.map_"``."""
+    shape_key, chunk_key = f"{prefix}shape", f"{prefix}chunk"
     rows, cols = shape
     if rows * cols > MAX_POINTS:
-        fail(f"{prefix}.shape", f"[rows, cols] of positive integers with rows * cols <= {MAX_POINTS}", shape)
+        fail(shape_key, f"[rows, cols] of positive integers with rows * cols <= {MAX_POINTS}", shape)
     crow, ccol = chunk
     if crow > rows or ccol > cols or rows % crow or cols % ccol:
-        fail(f"{prefix}.chunk", f"[rows, cols] dividing {prefix}.shape {[rows, cols]} exactly", [crow, ccol])
+        fail(chunk_key, f"[rows, cols] dividing {shape_key} {[rows, cols]} exactly", [crow, ccol])
     if (rows // crow) * (cols // ccol) > MAX_TILES:
-        fail(f"{prefix}.chunk", f"[rows, cols] giving at most {MAX_TILES} tiles", [crow, ccol])
+        fail(chunk_key, f"[rows, cols] giving at most {MAX_TILES} tiles", [crow, ccol])

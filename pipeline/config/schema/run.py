@@ -73,7 +73,7 @@ class GridConf:
     @staticmethod
     def relations(g: dict, cfg: dict) -> None:
         # the other frame's window is not used, but must still be well formed (it is checked above)
-        check_tiling("grid", g["shape"], g["chunk"])
+        check_tiling("grid.", g["shape"], g["chunk"])
         crow, ccol = g["chunk"]
         if crow % g["refine"] or ccol % g["refine"]:
             fail("grid.refine", f"an integer in [1, 64] dividing grid.chunk {[crow, ccol]}", g["refine"])
