@@ -6,6 +6,8 @@ Usage::
     python benchmarks/terrain.py --table          # Monte Carlo vs Markov chain -> docs/terrain.md
     python benchmarks/terrain.py --table --cases 0.011:0.003 --cells 64 128 --walkers 2000
     python benchmarks/terrain.py --geometry       # dS/dgamma at the gait and B's width along / across it
+    python benchmarks/terrain.py --agreement      # adaptive chain vs Monte Carlo -> docs/benchmarks.md
+    python benchmarks/terrain.py --agreement --cases 0.016:0.0007@64,1024 --walkers 100000
 
 **Timings** (same run, same points): strides per second of ``walker.noisy_count_steps`` (sigma
 0.001) against ``walker.count_steps`` (plain rule, no capture) on a grid of the rotated figure window
@@ -21,14 +23,20 @@ strides to fall from the attractor (``--walkers`` walkers) and the chain's conve
 ``--cells`` (``--m`` sample points per cell edge, default 1; ``--slopes`` bins), lambda2 and
 1 / (1 - lambda2). Writes the markdown table between the ``terrain-table`` markers of docs/terrain.md
 (``--no-write``: prints it, and the throughput section of docs/benchmarks.md, only).
+
+**Agreement** (``--agreement``): at each case, :func:`walker.terrain_chain` as the pipeline calls
+it, but adaptive (``cells`` = the case's first level -- so the chain starts at a quarter of it --,
+``max_cells`` = its last, ``--tol``) against :func:`walker.attractor_lifetime` with ``--walkers``
+walkers: the chain's finest mean, its error estimate and whether it says it converged, the relative
+difference from the Monte Carlo and the verdict -- ``agrees`` (within ``--tol`` of the Monte Carlo),
+``not converged`` (the chain says so), or ``WRONG`` (converged and off by more). Writes its
+section (``terrain-agreement``) of docs/benchmarks.md (``--no-write``: prints it only).
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
 import os
-import platform
 import resource
 import sys
 import time
@@ -39,6 +47,9 @@ import numpy as np
 
 import walker
 from walker import terrain
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _report import markdown_table, write_section  # noqa: E402
 
 GAMMA = 0.011
 ROOT = Path(__file__).resolve().parent.parent
@@ -76,29 +87,6 @@ def _best(fn, repeats):
 
 def _strides(res):
     return int(np.sum(res[0], dtype=np.int64) + np.count_nonzero(res[3]))
-
-
-def _machine():
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} logical cores, numba threads {numba.get_num_threads()}"
-
-
-def _replace_section(path, begin, end, body, title):
-    text = path.read_text() if path.exists() else f"# {title}\n"
-    block = f"{begin}\n{body.rstrip()}\n{end}"
-    if begin in text and end in text:
-        head, rest = text.split(begin, 1)
-        text = head + block + rest.split(end, 1)[1]
-    else:
-        text = text.rstrip() + "\n\n" + block + "\n"
-    path.write_text(text)
 
 
 def timings(args):
@@ -141,12 +129,8 @@ def timings(args):
         f"peak RSS +{peak:.0f} MiB",
         flush=True,
     )
-    today = datetime.date.today().isoformat()
-    cmd = "NUMBA_CACHE_DIR=/tmp/nb python benchmarks/terrain.py " + " ".join(sys.argv[1:])
     lines = [
-        "## Rough terrain (walker.terrain)",
-        "",
-        f"{today}; {_machine()}; `{cmd.strip()}`. gamma = 0.011, sigma = 0.001 for the noisy counter;",
+        f"numba threads {numba.get_num_threads()}; gamma = {GAMMA}, sigma = 0.001 for the noisy counter;",
         "strides = successful strides + failing ones; best of "
         f"{args.repeats} runs, same points in the same run for both counters.",
         "",
@@ -174,13 +158,7 @@ def timings(args):
     if args.no_write:
         print("\n".join(lines))
         return
-    _replace_section(
-        ROOT / "docs" / "benchmarks.md",
-        "<!-- terrain:begin -->",
-        "<!-- terrain:end -->",
-        "\n".join(lines),
-        "Benchmarks",
-    )
+    write_section("terrain", "Rough terrain (walker.terrain)", "\n".join(lines))
 
 
 def geometry(args):
@@ -230,13 +208,17 @@ def _table_row(c):
     return "| " + " | ".join(cells) + " |"
 
 
+def _case(case, default_cells):
+    pair, _, levels = case.partition("@")
+    g, sig = (float(x) for x in pair.split(":"))
+    return g, sig, (tuple(int(c) for c in levels.split(",")) if levels else tuple(default_cells))
+
+
 def table(args):
     rows = []
     t_all = time.perf_counter()
     for case in args.cases:
-        pair, _, levels = case.partition("@")
-        g, s = (float(x) for x in pair.split(":"))
-        cells = tuple(int(c) for c in levels.split(",")) if levels else tuple(args.cells)
+        g, s, cells = _case(case, args.cells)
         t0 = time.perf_counter()
         c = terrain.compare(g, s, args.walkers, cells, args.m, args.slopes, seed=args.seed, workers=2)
         cv = c.chain
@@ -251,10 +233,9 @@ def table(args):
         )
         rows.append(c)
     elapsed = time.perf_counter() - t_all
-    today = datetime.date.today().isoformat()
     head = [
-        f"Produced by `python benchmarks/terrain.py --table` ({today}, {_machine()}; "
-        f"{elapsed / 60:.1f} min). Monte Carlo: {args.walkers} walkers from the attractor (spread evenly "
+        f"numba threads {numba.get_num_threads()}; {elapsed / 60:.1f} min. Monte Carlo: {args.walkers} "
+        "walkers from the attractor (spread evenly "
         f"over its points), seed {args.seed}. Chain: m = {args.m}, {args.slopes} slope bins; 'error' = "
         "|last - previous level|.",
         "",
@@ -267,20 +248,87 @@ def table(args):
     if args.no_write:
         print("\n".join(head + body))
     else:
-        _replace_section(
-            ROOT / "docs" / "terrain.md",
-            "<!-- terrain-table:begin -->",
-            "<!-- terrain-table:end -->",
-            "\n".join(head + body),
-            "Rough terrain",
-        )
+        write_section("terrain-table", None, "\n".join(head + body), page=ROOT / "docs" / "terrain.md")
     print(f"table: {elapsed:.0f} s")
+
+
+def agreement(args):
+    """The chain as the pipeline runs it (adaptive here) against the Monte Carlo, at every case."""
+    rows, wrong = [], 0
+    for case in args.cases:
+        g, sig, levels = _case(case, args.cells)
+        t0 = time.perf_counter()
+        mc = terrain.attractor_lifetime(g, sig, args.walkers, seed=args.seed)
+        t_mc = time.perf_counter() - t0
+        ch = walker.terrain_chain(
+            g, sig, levels[0], args.m, args.slopes, tol=args.tol, max_cells=levels[-1], workers=2
+        )
+        rel = (ch.level_mean[-1] - mc.mean) / mc.mean
+        if abs(rel) <= args.tol:
+            verdict = "agrees"
+        elif not ch.converged:
+            verdict = "not converged"
+        else:
+            verdict, wrong = "WRONG", wrong + 1
+        by_level = " / ".join(f"{c}: {v:.2f}" for c, v in zip(ch.cells[:, 0], ch.level_mean, strict=True))
+        rows.append(
+            (
+                g,
+                sig,
+                f"{mc.mean:.3f} +- {mc.sem:.3f}",
+                by_level,
+                f"{ch.level_mean[-1]:.2f} +- {ch.error:.2f}",
+                f"{ch.order:.1f}",
+                "yes" if ch.converged else "no",
+                ch.cells_needed,
+                f"{100 * rel:+.2f} %",
+                verdict,
+                ch.n_states,
+                f"{t_mc:.0f} / {ch.seconds:.0f}",
+            )
+        )
+        print(" | ".join(map(str, rows[-1])), flush=True)
+    header = (
+        "gamma",
+        "sigma",
+        "MC mean +- sem (steps)",
+        "chain by level (cells: steps)",
+        "chain +- error",
+        "order",
+        "converged",
+        "cells needed",
+        "chain - MC",
+        "verdict",
+        "states",
+        "seconds (MC / chain)",
+    )
+    body = "\n\n".join(
+        [
+            f"`walker.terrain_chain(gamma, sigma, cells, m={args.m}, n_slopes={args.slopes}, tol={args.tol}, "
+            "max_cells=...)` (cells and max_cells: the first and last level of the case; the chain "
+            "starts at a quarter of cells and doubles while not converged) against "
+            f"`walker.attractor_lifetime` with {args.walkers} walkers (seed {args.seed}). 'error' is "
+            "the chain's estimate max(|M_L - M_L-1|, |M_L-1 - M_L-2| / 4), 'converged' that it is at most "
+            f"{args.tol:g} of the mean with an observed order >= 1 (walker.terrain.chain). Verdict: "
+            f"'agrees' within {100 * args.tol:g} % of the Monte Carlo, 'not converged' when the chain says "
+            f"so, 'WRONG' when it claims convergence and is off by more: {wrong} of {len(rows)}.",
+            markdown_table(header, rows),
+        ]
+    )
+    if args.no_write:
+        print(body)
+    else:
+        write_section("terrain-agreement", "Rough terrain: the Markov chain against the Monte Carlo", body)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--table", action="store_true", help="the Monte Carlo / Markov chain table instead")
     ap.add_argument("--geometry", action="store_true", help="slope sensitivity of the gait vs basin width")
+    ap.add_argument(
+        "--agreement", action="store_true", help="adaptive chain vs Monte Carlo -> docs/benchmarks.md"
+    )
+    ap.add_argument("--tol", type=float, default=0.02, help="the chain's convergence tolerance (relative)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--grid-n", type=int, default=128)
     ap.add_argument("--n-max", type=int, default=200)
@@ -298,6 +346,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.geometry:
         geometry(args)
+    elif args.agreement:
+        agreement(args)
     elif args.table:
         table(args)
     else:

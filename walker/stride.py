@@ -68,7 +68,9 @@ class IntegratorSettings:
             raise ValueError(f"integrator order must be an integer in [2, {MAX_ORDER}]")
         for name in ("tol", "h_max", "t_max", "dt_scan"):
             val = getattr(self, name)
-            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+            if isinstance(val, bool) or not (
+                isinstance(val, (int, float)) and math.isfinite(val) and val > 0
+            ):
                 raise ValueError(f"integrator {name} must be a positive finite number, got {val!r}")
 
     def args(self):

@@ -23,8 +23,9 @@ def stage_config(stage_name: str, cfg: dict) -> dict:
 
 
 def stage_code(stage_name: str) -> str:
-    """The code version of a stage: walker's sources and the stage's own modules."""
-    return store_keys.code_version(*STAGES[stage_name].sources)
+    """The code version of a stage: every walker and pipeline module its module imports
+    (:mod:`pipeline.store.code`)."""
+    return store_keys.code_version(STAGES[stage_name].module)
 
 
 def stage_key(stage_name: str, cfg: dict, input_keys: dict | None = None) -> str:

@@ -65,13 +65,14 @@ class Stage:
     # (cfg, context, window) -> relative cost of a tile (any unit); the runner starts costly tiles
     # first, so that the last tiles to finish are short ones (largest-first balances the cores)
     tile_cost: Callable | None = None
-    # other modules whose code computes the stage's numbers: their text enters the code version
-    code_files: tuple[str, ...] = ()
 
     @property
-    def sources(self) -> tuple[str, ...]:
-        """The files of the stage's code version (``store.code_version(*sources)``)."""
-        return (self.module_file, *self.code_files)
+    def module(self) -> str:
+        """The dotted name of the stage's module: its code version is that of the walker and pipeline
+        modules it imports (:func:`pipeline.store.code.code_version`)."""
+        from ..store.code import module_name
+
+        return module_name(self.module_file)
 
     def inputs(self, cfg: dict) -> dict:
         """Input stores: label -> (stage name, config). By default each of ``needs`` under ``cfg``;

@@ -1,5 +1,6 @@
 """contact: the closest approach of the attractor to the complement of B (the boundary crisis, paper
-Fig. 13), measured by :func:`walker.metrics.closest_approach` from the steps store's nearest cell.
+Fig. 13), measured by :func:`walker.metrics.measure_contact` from the steps store's nearest cells, and its
+convergence in the number of attractor samples (:func:`walker.metrics.contact_convergence`).
 
 The steps store says which rule B follows (its ``n_max`` and integrator attrs); the measurement
 classifies every point it needs with that rule, without early capture. Per-sample distances to the
@@ -15,7 +16,7 @@ import numpy as np
 from ..config import integrator_settings
 from .base import Stage
 
-__all__ = ["STAGE", "build", "measure", "CONTACT_RULE"]
+__all__ = ["STAGE", "build", "measure", "grid_inputs", "CONTACT_RULE", "SAMPLE_RULE"]
 
 CONTACT_RULE = (
     "min_distance: |sample - outside| for an attractor sample and a point the plain rule (count_steps, "
@@ -25,57 +26,50 @@ CONTACT_RULE = (
     "(spacing: resolution) outside B is nearer than it plus spacing/sqrt(2). Over the stored samples only"
 )
 
+SAMPLE_RULE = (
+    "min_distance_by_count: the nearest of the pairs measured (over all samples and over the first "
+    "N / 2^k, down to walker.metrics.contact.MIN_COUNT; walker.metrics.contact_convergence) whose "
+    "sample is among the first "
+    "`count` attractor samples (consecutive iterates); never above min_distance at count N. "
+    "samples_settled: the smallest count from which it stays within sample_tol of its value at N; "
+    "samples_converged: the last doubling changed it by at most that (else more samples may bring it "
+    "lower)"
+)
+
+
+def grid_inputs(steps, contact: dict) -> dict:
+    """The keywords of :func:`walker.metrics.measure_contact` after the samples and gamma, read
+    from the steps dataset ``steps`` (B, its cells, its ``n_max`` and integrator) and the
+    ``contact`` config section."""
+    keys = ("starts", "cells", "levels", "rays", "rel_tol")
+    return {
+        "in_basin": steps["in_basin"].values,
+        "theta1": steps["theta1"].values,
+        "dtheta1": steps["dtheta1"].values,
+        "n_max": int(steps.attrs["n_max"]),
+        "settings": integrator_settings(json.loads(steps.attrs["integrator"])),
+        **{k: contact[k] for k in keys},
+    }
+
 
 def measure(steps, samples, gamma: float, contact: dict):
-    """``(grid nearest-complement result, walker.metrics.Contact)`` of ``samples`` ((n, 2)) against
-    the steps dataset ``steps`` at ``gamma``, with the ``contact`` config section."""
-    from walker.metrics import closest_approach, distance_to_complement
+    """:func:`walker.metrics.measure_contact` of ``samples`` ((n, 2)) against the steps dataset
+    ``steps`` at ``gamma``: ``(grid nearest-complement result, walker.metrics.Contact)``."""
+    from walker.metrics import measure_contact
 
-    z = np.asarray(samples, dtype=float).reshape(-1, 2)
-    z = z[np.all(np.isfinite(z), axis=1)]
-    near = distance_to_complement(
-        z[:, 0], z[:, 1], steps["in_basin"].values, steps["theta1"].values, steps["dtheta1"].values
-    )
-    settings = integrator_settings(json.loads(steps.attrs["integrator"]))
-    found = [
-        closest_approach(
-            z,
-            start,
-            gamma,
-            int(steps.attrs["n_max"]),
-            cells=contact["cells"],
-            levels=contact["levels"],
-            rays=contact["rays"],
-            rel_tol=contact["rel_tol"],
-            settings=settings,
-        )
-        for start in candidates(near, contact["starts"])
-    ]
-    return near, min(found, key=lambda c: c.distance)
-
-
-def candidates(near, n: int) -> list[tuple[float, float]]:
-    """Up to ``n`` cells outside B to refine from: the nearest one to the samples, then the next
-    nearest that lie at least twice the grid's distance from those chosen (another part of the
-    boundary, where the grid may have missed a closer approach)."""
-    order = np.argsort(near.distance)
-    sep = 2.0 * float(near.distance[order[0]])
-    out: list[tuple[float, float]] = []
-    for k in order:
-        q = (float(near.theta1[k]), float(near.dtheta1[k]))
-        if all(np.hypot(q[0] - a, q[1] - b) >= sep for a, b in out):
-            out.append(q)
-            if len(out) == n:
-                break
-    return out
+    return measure_contact(samples, gamma=gamma, **grid_inputs(steps, contact))
 
 
 def build(cfg: dict, inputs: dict):
     import xarray as xr
 
+    from walker.metrics import contact_convergence
+
     steps, att = inputs["steps"], inputs["attractor"]
     th, dth = att["theta1"].values, att["dtheta1"].values
-    near, c = measure(steps, np.column_stack([th, dth]), cfg["gamma"], cfg["contact"])
+    samples = np.column_stack([th, dth])
+    near, c = measure(steps, samples, cfg["gamma"], cfg["contact"])
+    conv = contact_convergence(samples, gamma=cfg["gamma"], full=c, **grid_inputs(steps, cfg["contact"]))
     rad, omega = "rad", "rad / sqrt(l/g)"
 
     def v0(value, units, long_name):
@@ -101,6 +95,22 @@ def build(cfg: dict, inputs: dict):
         "boundary_dtheta1": v0(c.outside[1], omega, "theta1' of the nearest point found outside B"),
         "inside_theta1": v0(c.inside[0], rad, "theta1 of the bracket's end in B"),
         "inside_dtheta1": v0(c.inside[1], omega, "theta1' of the bracket's end in B"),
+        "min_distance_by_count": (
+            "count",
+            conv.distance,
+            {"units": rad, "long_name": "closest approach of the first `count` samples (see sample_rule)"},
+        ),
+        "min_distance_lower_by_count": (
+            "count",
+            conv.lower,
+            {"units": rad, "long_name": "lower end of min_distance_by_count's error bar"},
+        ),
+        "min_distance_settled": v0(
+            conv.settled_distance, rad, "min_distance at the count from which it stays within sample_tol"
+        ),
+        "min_distance_extrapolated": v0(
+            conv.extrapolated, rad, "Aitken extrapolation of the last three counts (NaN: not geometric)"
+        ),
         "local_in_basin": (
             ("local_y", "local_x"),
             c.local_in_basin,
@@ -110,6 +120,7 @@ def build(cfg: dict, inputs: dict):
     coords = {
         "local_x": ("local_x", c.local_x, {"units": rad, "long_name": "theta1 of the finest local grid"}),
         "local_y": ("local_y", c.local_y, {"units": omega, "long_name": "theta1' of the finest local grid"}),
+        "count": ("count", conv.counts, {"units": "1", "long_name": "attractor samples used (the first)"}),
     }
     attrs = {
         "contact_rule": CONTACT_RULE,
@@ -118,6 +129,11 @@ def build(cfg: dict, inputs: dict):
         "evaluations": int(c.evaluations),
         "steps_grid": [int(s) for s in steps["steps"].shape],
         "steps_frame": str(steps.attrs["frame"]),
+        "sample_rule": SAMPLE_RULE,
+        "sample_tol": float(conv.tol),
+        "samples_settled": int(conv.settled),
+        "samples_converged": bool(conv.converged),
+        "sample_measurements": int(conv.measured.sum()),
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

@@ -3,14 +3,7 @@ other stance orbits, and one walking motion (the period-1 gait's U and T)."""
 
 from __future__ import annotations
 
-from walker.separatrix import (
-    BRANCHES,
-    ORBIT_LEVELS,
-    bisect_separatrix,
-    gait_arc,
-    saddle_branches,
-    stance_orbits,
-)
+from walker.frames import to_rotated
 
 from ..config import integrator_settings
 from .base import Stage
@@ -26,6 +19,7 @@ def build(cfg: dict, inputs: dict):
     import xarray as xr
 
     import walker
+    from walker.separatrix import BRANCHES, ORBIT_LEVELS, bisect_separatrix, saddle_branches, stance_orbits
 
     m, gamma = cfg["manifolds"], cfg["gamma"]
     th = np.linspace(m["theta1"][0], m["theta1"][1], m["n"])
@@ -35,6 +29,7 @@ def build(cfg: dict, inputs: dict):
     bt, bd = saddle_branches(gamma, m["branch_points"], m["branch_span"])
     ot, od = stance_orbits(gamma, m["branch_points"], m["branch_span"])
     post, gt, gd, pre = _gait(gamma, m["branch_points"], settings)
+    u, v = to_rotated(th, exact)
     omega = "rad / sqrt(l/g)"
     return xr.Dataset(
         {
@@ -44,8 +39,8 @@ def build(cfg: dict, inputs: dict):
                 numeric,
                 {"units": omega, "long_name": "theta1' on W^cs cap T(H) (bisection on walker's fall causes)"},
             ),
-            "u": ("s", th + exact, {"units": "rad", "long_name": "u = theta1 + theta1' of W^cs cap T(H)"}),
-            "v": ("s", th - exact, {"units": "rad", "long_name": "v = theta1 - theta1' of W^cs cap T(H)"}),
+            "u": ("s", u, {"units": "rad", "long_name": "u = theta1 + theta1' of W^cs cap T(H)"}),
+            "v": ("s", v, {"units": "rad", "long_name": "v = theta1 - theta1' of W^cs cap T(H)"}),
             "branch_theta1": (("branch", "p"), bt, {"units": "rad", "long_name": "theta1 on the branch"}),
             "branch_dtheta1": (("branch", "p"), bd, {"units": omega, "long_name": "theta1' on the branch"}),
             "orbit_theta1": (("orbit", "p"), ot, {"units": "rad", "long_name": "theta1 on a stance orbit"}),
@@ -86,6 +81,7 @@ def _gait(gamma: float, n: int, settings):
     import numpy as np
 
     from walker import periodic_orbit
+    from walker.separatrix import gait_arc
 
     try:
         z = periodic_orbit(gamma, 1, settings=settings).points[0]

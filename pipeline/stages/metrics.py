@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 
-from walker.metrics.grid_metrics import CLASS_RULE, ERROR_RULE
-
 from .base import Stage, json_float, scalar_summary
 
 __all__ = ["STAGE", "build", "summary"]
@@ -26,6 +24,7 @@ def build(cfg: dict, inputs: dict):
     import xarray as xr
 
     from walker.metrics import grid_metrics
+    from walker.metrics.grid_metrics import CLASS_RULE, ERROR_RULE
 
     ds, m = inputs["steps"], cfg["metrics"]
     x, y, frame = ds["x"].values, ds["y"].values, ds.attrs["frame"]

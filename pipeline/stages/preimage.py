@@ -5,7 +5,6 @@ from __future__ import annotations
 import walker
 
 from ..config import integrator_settings
-from . import grid
 from .base import Stage, Tiling
 from .grid import lazy
 
@@ -75,7 +74,6 @@ STAGE = Stage(
     reads=("gamma", "preimage", "integrator"),
     template=template,
     tile=tile,
-    code_files=(grid.__file__,),
 )
 
 __all__ = ["STAGE", "template", "tile"]

@@ -10,17 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 import walker
-from walker.capture_plan import NO_PLAN
+from walker.tile_cost import tile_cost as estimate_cost
 
 from ..config import grids, integrator_settings
-from . import grid, steps_template
 from .base import Stage
 from .steps_template import StepsContext, audit_probability, template
 
 __all__ = ["STAGE", "StepsContext", "prepare", "capture_for", "tile", "tile_cost"]
-
-COST_SAMPLE = 16  # tile_cost runs every COST_SAMPLE-th row and column: 1/256 of a tile's points
-COST_SAMPLE_REFINED = 32  # 1/1024: a refined tile costs about a fifth of a full one
 
 
 def prepare(cfg: dict, inputs: dict) -> StepsContext:
@@ -28,6 +24,8 @@ def prepare(cfg: dict, inputs: dict) -> StepsContext:
     s, att = cfg["steps"], inputs.get("attractor")
     settings = integrator_settings(cfg["integrator"])
     if not s["capture"] or att is None or bool(att.attrs.get("fell", True)):
+        from walker.capture_plan import NO_PLAN
+
         return StepsContext(NO_PLAN, settings)
     a = att.attrs
     periodic = int(a.get("period", 0)) > 0
@@ -65,27 +63,17 @@ def _kernel(cfg: dict, ctx: StepsContext):
 
 
 def tile_cost(cfg: dict, ctx: StepsContext, window: dict) -> float:
-    """The runner's estimate of a tile's cost, to start the costly ones first, from the kernel on
-    every 16th row and column of the tile (32nd when refined; about 0.4 % of the tile's work either
-    way). Full grids: the seconds it took (tiles with much of B and long transients cost most).
-    Refined grids: how many pairs of neighbouring samples differ in label (steps, fall) -- the
-    boundary the tile has to follow, which is what a refined tile costs (docs/refinement.md)."""
-    import time
-
-    refined = cfg["grid"]["refine"] > 1
-    k = COST_SAMPLE_REFINED if refined else COST_SAMPLE
-    ys, xs = window["y"], window["x"]
-    rows = np.arange(ys.start + min(k // 2, ys.stop - ys.start - 1), ys.stop, k)
-    cols = np.arange(xs.start + min(k // 2, xs.stop - xs.start - 1), xs.stop, k)
-    th, dth = grids.points_at(cfg["grid"], *np.meshgrid(rows, cols, indexing="ij"))
-    kernel = _kernel(cfg, ctx)
-    if not refined:
-        t0 = time.perf_counter()
-        kernel(th, dth)
-        return time.perf_counter() - t0
-    steps, _, _, fall = kernel(th, dth)
-    lab = walker.refine.labels(steps, fall)
-    return float(np.count_nonzero(lab[1:] != lab[:-1]) + np.count_nonzero(lab[:, 1:] != lab[:, :-1]))
+    """The runner's estimate of a tile's cost, to start the costly ones first:
+    :func:`walker.tile_cost.tile_cost` with this stage's kernel (seconds on a sample of a full grid's
+    tile; boundary crossings on a refined one's)."""
+    g, ys, xs = cfg["grid"], window["y"], window["x"]
+    return estimate_cost(
+        _kernel(cfg, ctx),
+        lambda j, i: grids.points_at(g, j, i),
+        (ys.start, ys.stop),
+        (xs.start, xs.stop),
+        g["refine"],
+    )
 
 
 def tile(cfg: dict, ctx: StepsContext, window: dict):
@@ -139,5 +127,4 @@ STAGE = Stage(
     tile=tile,
     extra_inputs=_capture_inputs,
     tile_cost=tile_cost,
-    code_files=(steps_template.__file__, grid.__file__),
 )

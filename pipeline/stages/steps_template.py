@@ -7,14 +7,16 @@ One source for the layout of ``steps`` stores (``docs/data.md`` describes it); t
 from __future__ import annotations
 
 import json
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import walker
-from walker.capture_plan import CapturePlan
 from walker.refine import AUDIT_RULE, REFINE_RULE
 
 from .base import Tiling
 from .grid import coords, lazy
+
+if TYPE_CHECKING:  # walker.capture_plan loads the kernels: only where a plan is made
+    from walker.capture_plan import CapturePlan
 
 __all__ = ["BASIN_RULE", "StepsContext", "audit_probability", "template"]
 

@@ -2,8 +2,9 @@
 transient lifetimes beyond it and their power law, and the attractor's distance to the complement of B.
 
 Wiring over :func:`walker.crisis_sweep` and, at every ``sweep.distance_every``-th slope and at
-``sweep.distance_gammas``, the contact stage's measurement of the closest approach (on the steps and
-attractor stores of ``sweep.distance_grid`` there).
+``sweep.distance_gammas``, :func:`walker.metrics.measure_contact` of the closest approach as the
+contact stage reads and calls it (on the steps and attractor stores of ``sweep.distance_grid``
+there).
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import integrator_settings, with_overrides
-from . import contact
 from .base import Stage, var
 from .contact import CONTACT_RULE, measure
 
@@ -124,7 +124,6 @@ def summary(ds) -> dict:
 STAGE = Stage(
     name="sweep",
     module_file=__file__,
-    code_files=(contact.__file__,),  # its closest approaches are the contact stage's measurement
     reads=("sweep", "integrator", "contact"),
     per_gamma=False,
     build=build,

@@ -1,6 +1,7 @@
 """terrain: steps to fall on rough terrain from the attractor, at each slope spread sigma -- Monte
-Carlo (mean, standard error, survival curve) and the Markov chain (mean, lambda2, quasi-stationary
-distribution) side by side (walker.terrain; docs/terrain.md has the model and what is counted).
+Carlo (mean, standard error, survival curve) and the Markov chain (mean with its error estimate and
+whether it converged, lambda2, quasi-stationary distribution) side by side (walker.terrain;
+docs/terrain.md has the model and what is counted).
 
 Wiring over :func:`walker.attractor_lifetime` and :func:`walker.terrain_chain`, both started from
 the attractor store's attractor (its periodic orbit's points, or its samples when chaotic).
@@ -88,6 +89,24 @@ def build(cfg: dict, inputs: dict):
             steps_u,
             "mean steps to fall from the starts (Markov chain)",
         ),
+        "chain_error": var(
+            "sigma",
+            [c.error for c in ch],
+            steps_u,
+            "error estimate of chain_mean from the chain at 1/4, 1/2 and all the cells (walker.terrain)",
+        ),
+        "chain_converged": var(
+            "sigma",
+            np.array([c.converged for c in ch]),
+            "1",
+            "chain_error <= chain_tol chain_mean with an observed order >= 1",
+        ),
+        "chain_cells_needed": var(
+            "sigma",
+            [c.cells_needed for c in ch],
+            "1",
+            "cells per axis at which chain_error would reach chain_tol chain_mean (predicted)",
+        ),
         "chain_lambda2": var(
             "sigma", [c.lambda2 for c in ch], "1", "second eigenvalue of the chain (Perron root of Q)"
         ),
@@ -138,6 +157,7 @@ def build(cfg: dict, inputs: dict):
         "chain_cells": int(t["chain_cells"]),
         "chain_samples": int(t["chain_samples"]),
         "chain_slopes": int(t["chain_slopes"]),
+        "chain_tol": float(ch[0].tol),
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

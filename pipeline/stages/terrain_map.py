@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import grids, integrator_settings, terrain_grid
-from . import grid
 from .base import Stage, Tiling
 from .grid import coords, lazy
 
@@ -90,5 +89,4 @@ STAGE = Stage(
     reads=READS,
     template=template,
     tile=tile,
-    code_files=(grid.__file__,),
 )

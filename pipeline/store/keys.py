@@ -1,9 +1,7 @@
 """Store keys: sha256 of what a stage reads, the keys of its inputs and the code that computes it.
 
-Why our own code version: numba's cache is per source file and says nothing about what changed in
-the numerics, so the key hashes the text of every module of ``walker/`` plus the stage module and the
-pipeline modules it names in ``Stage.code_files``. A change to a docstring of walker recomputes;
-that is the price of never reusing stale numbers.
+The code version (:mod:`pipeline.store.code`) hashes every walker and pipeline module the stage's
+module imports, found from the import graph, without docstrings and comments.
 The key is a deterministic JSON dump (sorted keys) hashed with sha256, as pangeo-forge does.
 """
 
@@ -11,29 +9,16 @@ from __future__ import annotations
 
 import hashlib
 import json
-from functools import cache
-from pathlib import Path
+
+from .code import code_version
 
 __all__ = ["SCHEMA_VERSION", "code_version", "select", "artifact_key", "canonical_json"]
 
 # Bump when the layout of any store changes: old stores are then never reused.
 # 2: tile_checksum array and checksums attr (damage detection); 3: tiled ones from tiles; 4: metadata,
-# root attrs and summary sealed (metadata_checksums, attrs_sha256, summary_sha256)
-SCHEMA_VERSION = 4
-
-
-@cache
-def code_version(stage_file: str, *more_files: str) -> str:
-    """sha256 of walker's sources (``walker.source_version()``, the hash its numba-cache guard also
-    uses), of ``stage_file`` and of ``more_files`` (other pipeline modules that compute the stage's
-    numbers), first 16 hex digits."""
-    import walker
-
-    h = hashlib.sha256(walker.source_version().encode())
-    for f in (stage_file, *more_files):
-        h.update(b"\0")
-        h.update(Path(f).read_bytes())
-    return h.hexdigest()[:16]
+# root attrs and summary sealed (metadata_checksums, attrs_sha256, summary_sha256); 5: attr inputs is
+# JSON (was a Python repr)
+SCHEMA_VERSION = 5
 
 
 def canonical_json(obj) -> str:

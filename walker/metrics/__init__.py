@@ -15,7 +15,14 @@ ln 2.
 
 from ._grid import FRAMES
 from .areas import area, area_with_error
-from .contact import Contact, closest_approach
+from .contact import (
+    Contact,
+    ContactConvergence,
+    closest_approach,
+    contact_candidates,
+    contact_convergence,
+    measure_contact,
+)
 from .distance import NearestComplement, distance_to_complement
 from .entropy import BasinEntropy, basin_entropy, step_classes
 from .grid_metrics import GridMetrics, grid_metrics
@@ -36,7 +43,11 @@ __all__ = [
     "BasinEntropy",
     "NearestComplement",
     "Contact",
+    "ContactConvergence",
     "closest_approach",
+    "contact_candidates",
+    "measure_contact",
+    "contact_convergence",
     "GridMetrics",
     "area",
     "area_with_error",

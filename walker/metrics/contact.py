@@ -8,6 +8,23 @@ then brackets the boundary by bisection along the segments from the closest samp
 cells outside B. Every point is classified by the plain rule (``walker.count_steps`` with no
 capture: in B when it walks ``n_max`` steps), the definition of B that the paper uses.
 
+From a steps grid (:func:`measure_contact`): the grid's nearest cells outside B to the samples
+(:func:`~walker.metrics.distance_to_complement`) give up to ``starts`` well-separated starting
+points (:func:`contact_candidates`), and the smallest of their closest approaches is kept.
+
+**In the sample count** (:func:`contact_convergence`): the attractor's samples are consecutive
+iterates, and the closest approach over the first ``n`` of them can only fall as ``n`` grows -- near
+the crisis the attractor visits the contact region rarely, so the distance depends on how long it
+was sampled. It is measured over the first ``n_k = N / 2^k`` samples (``k = K..0``, ``n_K >=
+min_count``): the curve, the count from which it stays within ``tol`` of the all-sample value, and
+whether the last doubling changed it by more (then it has not converged and more samples may bring
+it lower; an Aitken extrapolation of the last three is reported beside it where they fall
+geometrically). Every pair measured, for whichever prefix, is a valid upper bound for every set that
+holds its sample, so each count takes the nearest pair among those: the curve never rises, only
+prefixes without a measured sample cost a new measurement, and the curve's last value can lie below
+the all-sample measurement's, where a prefix's local grids found a nearer pair than the
+all-sample ones did (gamma 0.01903 on the smoke grid: 4.8e-6 from 312 samples on, against 7.2e-6).
+
 Coordinates: section ``(theta1, theta1')`` (rad, rad per sqrt(l/g)); distances Euclidean there.
 """
 
@@ -18,9 +35,20 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .distance import distance_to_complement
+from .distance import NearestComplement, distance_to_complement
 
-__all__ = ["Contact", "closest_approach"]
+__all__ = [
+    "MIN_COUNT",
+    "Contact",
+    "ContactConvergence",
+    "closest_approach",
+    "contact_candidates",
+    "measure_contact",
+    "contact_convergence",
+]
+
+
+MIN_COUNT = 64  # the fewest samples of the convergence curve: below, a chaotic attractor is barely sampled
 
 
 class Contact(NamedTuple):
@@ -163,4 +191,154 @@ def closest_approach(
         done,
         evals,
         *local,
+    )
+
+
+def contact_candidates(near: NearestComplement, n: int) -> list[tuple[float, float]]:
+    """Up to ``n`` cells outside B to refine from, ``(theta1, theta1')`` each: the nearest one to the
+    samples (``near``: :func:`~walker.metrics.distance_to_complement` of the samples), then the next
+    nearest that lie at least twice the grid's distance from those chosen (another part of the
+    boundary, where the grid may have missed a closer approach)."""
+    order = np.argsort(near.distance)
+    sep = 2.0 * float(near.distance[order[0]])
+    out: list[tuple[float, float]] = []
+    for k in order:
+        q = (float(near.theta1[k]), float(near.dtheta1[k]))
+        if all(np.hypot(q[0] - a, q[1] - b) >= sep for a, b in out):
+            out.append(q)
+            if len(out) == n:
+                break
+    return out
+
+
+def measure_contact(
+    samples,
+    in_basin,
+    theta1,
+    dtheta1,
+    gamma: float,
+    n_max: int,
+    *,
+    starts: int = 3,
+    cells: int = 48,
+    levels: int = 4,
+    rays: int = 16,
+    rel_tol: float = 1e-3,
+    settings=None,
+) -> tuple[NearestComplement, Contact]:
+    """The closest approach of ``samples`` ((n, 2), section coordinates; non-finite rows dropped) to
+    the complement of B at ``gamma`` (rad), from a steps grid: ``in_basin`` (its B, walking
+    ``n_max`` steps) with its cells' section coordinates ``theta1``, ``dtheta1`` (as
+    :func:`~walker.metrics.distance_to_complement` takes them). :func:`closest_approach` (its
+    ``cells``, ``levels``, ``rays``, ``rel_tol``, ``settings``) from each of ``starts``
+    :func:`contact_candidates`. **Returns** ``(near, contact)``: the grid's nearest cells outside B
+    to each finite sample, and the :class:`Contact` of smallest distance."""
+    z = np.asarray(samples, dtype=float).reshape(-1, 2)
+    z = z[np.all(np.isfinite(z), axis=1)]
+    near = distance_to_complement(z[:, 0], z[:, 1], in_basin, theta1, dtheta1)
+    found = [
+        closest_approach(
+            z, start, gamma, n_max, cells=cells, levels=levels, rays=rays, rel_tol=rel_tol, settings=settings
+        )
+        for start in contact_candidates(near, starts)
+    ]
+    return near, min(found, key=lambda c: c.distance)
+
+
+class ContactConvergence(NamedTuple):
+    """The closest approach against the number of samples (:func:`contact_convergence`; rad).
+
+    ``counts`` ``(K,)``: the sample counts, increasing, the last all of them; ``distance``
+    ``(K,)``: the nearest measured pair whose sample is among the first ``counts[k]`` (an upper
+    bound on their closest approach; module docstring); ``lower`` ``(K,)``: the lower end of the
+    error bar of the measurement that found it (:class:`Contact`, for the samples it was given);
+    ``measured`` ``(K,)``: whether that count took a new measurement; ``settled``: the smallest
+    count from which every distance lies within ``tol`` of the last; ``settled_distance``: the distance there;
+    ``converged``: ``settled < counts[-1]`` (the last doubling changed it by at most ``tol``);
+    ``extrapolated``: the Aitken value of the last three distances where their decrements fall
+    geometrically (NaN otherwise; at least 0); ``tol``: relative."""
+
+    counts: np.ndarray
+    distance: np.ndarray
+    lower: np.ndarray
+    measured: np.ndarray
+    settled: int
+    settled_distance: float
+    converged: bool
+    extrapolated: float
+    tol: float
+
+
+def _sample_index(z, point) -> int:
+    hit = np.flatnonzero((z[:, 0] == point[0]) & (z[:, 1] == point[1]))
+    return int(hit[0]) if hit.size else z.shape[0]
+
+
+def contact_convergence(
+    samples,
+    in_basin,
+    theta1,
+    dtheta1,
+    gamma: float,
+    n_max: int,
+    *,
+    min_count: int = MIN_COUNT,
+    tol: float = 0.01,
+    full: Contact | None = None,
+    **measure,
+) -> ContactConvergence:
+    """:func:`measure_contact` over the first ``N / 2^k`` of the ``N`` finite ``samples`` (in their
+    order: consecutive iterates of the attractor), down to ``min_count`` (module docstring).
+
+    ``samples``, ``in_basin``, ``theta1``, ``dtheta1``, ``gamma``, ``n_max`` and further keywords:
+    :func:`measure_contact`'s; ``full``: its :class:`Contact` over all samples, when already
+    measured; ``tol``: relative change below which the distance counts as settled. **Returns**
+    :class:`ContactConvergence`. ``ValueError`` for ``min_count < 1`` or ``tol`` not in (0, 1).
+    """
+    from .. import _checks
+
+    min_count = _checks.integer("min_count", min_count, 1)
+    tol = _checks.real("tol", tol)
+    if not 0.0 < tol < 1.0:
+        raise ValueError(f"tol must be a number in (0, 1), got {tol!r}")
+    z = np.asarray(samples, dtype=float).reshape(-1, 2)
+    z = z[np.all(np.isfinite(z), axis=1)]
+    n_all = z.shape[0]
+    counts = [n_all]
+    while counts[-1] // 2 >= min_count:
+        counts.append(counts[-1] // 2)
+    counts = counts[::-1]
+    if full is None:
+        full = measure_contact(z, in_basin, theta1, dtheta1, gamma, n_max, **measure)[1]
+    known = [(_sample_index(z, full.sample), full)]  # measured pairs: (sample index, Contact)
+    fresh = []
+    for n in counts[::-1]:
+        new = not any(i < n for i, _ in known)
+        if new:
+            c = measure_contact(z[:n], in_basin, theta1, dtheta1, gamma, n_max, **measure)[1]
+            known.append((_sample_index(z, c.sample), c))
+        fresh.append(new or n == n_all)
+    # every pair measured bounds every set that holds its sample, whichever set it was found for
+    best = [min((c for i, c in known if i < n), key=lambda c: c.distance) for n in counts]
+    dist = np.array([c.distance for c in best])
+    low = np.array([c.lower for c in best])
+    fresh = np.array(fresh[::-1])
+    off = np.abs(dist - dist[-1]) > tol * dist[-1]
+    k = int(np.flatnonzero(off)[-1]) + 1 if off.any() else 0
+    extra = math.nan
+    if dist.size >= 3:
+        d0, d1 = dist[-3] - dist[-2], dist[-2] - dist[-1]
+        if 0 < d1 < d0:
+            rho = d1 / d0
+            extra = max(0.0, float(dist[-1] - d1 * rho / (1.0 - rho)))
+    return ContactConvergence(
+        np.array(counts, dtype=np.int64),
+        dist,
+        low,
+        fresh,
+        int(counts[k]),
+        float(dist[k]),
+        bool(k < len(counts) - 1),
+        extra,
+        tol,
     )

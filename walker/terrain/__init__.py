@@ -9,12 +9,25 @@ cause ends the walk; ``sigma = 0`` is the deterministic map. Points of T(H) are 
 - :mod:`~walker.terrain.montecarlo`: Monte Carlo with :func:`walker.noisy_count_steps` -- from the
   attractor (:func:`attractor_lifetime`) and over arrays of starts (:func:`lifetime_map`);
 - :mod:`~walker.terrain.cells`: a stochastic map on cells (generic), absorbing states, sparse solves;
-- :mod:`~walker.terrain.chain`: the walker's chain (:func:`terrain_chain`);
+- :mod:`~walker.terrain.chain`: the walker's chain (:func:`terrain_chain`) and its error estimate;
 - :mod:`~walker.terrain.study`: convergence of the chain and its comparison with the Monte Carlo.
 """
 
 from .cells import CellChain, CellGrid, ChainSolution, build_cell_chain, mean_steps_at, solve_chain
-from .chain import TerrainChain, attractor_starts, chain_region, terrain_chain, walker_map
+from .chain import (
+    CELLS_MAX,
+    CELLS_MIN,
+    Level,
+    TerrainChain,
+    attractor_starts,
+    chain_levels,
+    chain_region,
+    check_cells,
+    converged,
+    level_error,
+    terrain_chain,
+    walker_map,
+)
 from .montecarlo import (
     N_MAX,
     AttractorLifetime,
@@ -45,8 +58,15 @@ __all__ = [
     "build_cell_chain",
     "mean_steps_at",
     "solve_chain",
+    "CELLS_MIN",
+    "CELLS_MAX",
+    "Level",
     "TerrainChain",
     "attractor_starts",
+    "chain_levels",
+    "check_cells",
+    "converged",
+    "level_error",
     "chain_region",
     "terrain_chain",
     "walker_map",

@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .chain import terrain_chain
+from .chain import chain_levels, level_error
 from .montecarlo import attractor_lifetime
 
 __all__ = ["ChainConvergence", "Comparison", "chain_convergence", "decay_rate", "compare"]
@@ -84,31 +84,25 @@ class Comparison(NamedTuple):
 
 
 def chain_convergence(gamma, sigma, cells=(64, 128, 256, 512), m=1, n_slopes=64, *, workers=1, **kwargs):
-    """:func:`walker.terrain.chain.terrain_chain` at each of ``cells`` (increasing); the other
-    arguments are passed on. **Returns** a :class:`ChainConvergence`."""
+    """The chain at each of ``cells`` (increasing) on one box (:func:`walker.terrain.chain.chain_levels`);
+    the other arguments are passed on. **Returns** a :class:`ChainConvergence`."""
     cells = tuple(cells)
     if len(cells) < 2:
         raise ValueError("the convergence study needs at least two resolutions")
-    runs = [terrain_chain(gamma, sigma, c, m, n_slopes, workers=workers, **kwargs) for c in cells]
+    starts, _, runs = chain_levels(gamma, sigma, cells, m, n_slopes, workers=workers, **kwargs)
     mean_start = np.array([r.mean_point for r in runs])
     mean = mean_start.mean(axis=1)
-    lam = np.array([r.lambda2 for r in runs])
-    relax = np.array([r.relaxation for r in runs])
-    d1 = abs(mean[-1] - mean[-2])
-    order = math.nan
-    extra = math.nan
-    if len(cells) >= 3 and d1 > 0 and abs(mean[-2] - mean[-3]) > 0:
-        order = math.log2(abs(mean[-2] - mean[-3]) / d1)
-        if order > 0:
-            extra = float(mean[-1] + (mean[-1] - mean[-2]) / (2.0**order - 1.0))
+    lam = np.array([r.solution.lambda2 for r in runs])
+    relax = np.array([r.solution.relaxation for r in runs])
+    d1, order, extra = level_error(cells, mean)
     return ChainConvergence(
         cells,
         mean,
         mean_start,
         lam,
         relax,
-        np.array([r.p_escape.mean() for r in runs]),
-        np.array([r.n_states for r in runs]),
+        np.array([r.solution.p_escaped[r.chain.states(starts)].mean() for r in runs]),
+        np.array([r.chain.keys.size for r in runs]),
         np.array([r.strides for r in runs]),
         np.array([r.seconds for r in runs]),
         float(d1),
