@@ -31,13 +31,17 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}{nb}"
 
 
-def write_section(name: str, title: str, body: str, page: str = PAGE) -> str:
-    """Replace (or append) the section ``name`` of ``page`` with ``title``, the run's date, machine
-    and command (this process's ``sys.argv``), and ``body`` (Markdown). Returns the page's path."""
+def write_section(name: str, title: str | None, body: str, page: str = PAGE) -> str:
+    """Replace (or append) the section ``name`` of ``page`` with ``title`` (a ``##`` heading; None:
+    none, for a table inside a page's own text), the run's date, machine and command (this
+    process's ``sys.argv``), and ``body`` (Markdown). Every benchmark writes through this. Returns
+    the page's path."""
     begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
     command = " ".join(["python", *map(shlex.quote, sys.argv)])
     stamp = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    section = f"{begin}\n## {title}\n\n*{stamp}, {machine()}.* Command: `{command}`\n\n{body.rstrip()}\n{end}"
+    heading = "" if title is None else f"## {title}\n\n"
+    section = f"{begin}\n{heading}*{stamp}, {machine()}.* Command: `{command}`\n\n{body.rstrip()}\n{end}"
+    page = os.fspath(page)
     text = open(page).read() if os.path.exists(page) else "# Benchmarks\n"
     if begin in text and end in text:
         head, _, rest = text.partition(begin)

@@ -3,11 +3,14 @@ on the smoke grid: same steps/fall/in_basin as the plain rule, keys, attrs, the 
 
 from __future__ import annotations
 
+import json
+import os
+
 import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.engine import Executor, Runner, stage_key
+from pipeline.engine import Executor, Runner, stage_key, stage_path
 from pipeline.results import compose
 
 
@@ -35,7 +38,9 @@ def test_capture_on_and_off_agree_and_keys_differ(tmp_path, plain):
     np.testing.assert_array_equal(on["theta1_end"].values[~b], off["theta1_end"].values[~b])
     np.testing.assert_allclose(on["theta1_end"].values[b], off["theta1_end"].values[b], rtol=0, atol=1e-12)
     assert stage_key("steps", cfg_on) != stage_key("steps", cfg_off)
-    assert "attractor" in on.attrs["inputs"] and "attractor" not in off.attrs["inputs"]
+    # attr inputs is JSON: label -> file name of the store read (the attractor store, with capture)
+    att_name = os.path.basename(stage_path("attractor", cfg_on))
+    assert json.loads(on.attrs["inputs"]) == {"attractor": att_name} and json.loads(off.attrs["inputs"]) == {}
     assert on.attrs["capture"] is True and on.attrs["capture_radius"] > 0
     assert on.attrs["capture_period"] == len(on.attrs["capture_orbit_theta1"]) >= 1
     assert on.attrs["capture_kind"] == "orbit" and off.attrs["capture_kind"] == "none"

@@ -11,7 +11,7 @@ by iterating walker.stride directly and against the paper (the attractor still e
 
 from __future__ import annotations
 
-import ast
+import json
 import math
 import os
 
@@ -131,7 +131,7 @@ def test_boundary_distance_is_the_brute_force_minimum(smoke):
     computed here with plain numpy, every sample against every cell -- to 1e-14; the measured
     boundary_distance is no larger, and its error bar is in order."""
     cfg, ds, store_root = smoke
-    inputs = ast.literal_eval(ds.attrs["inputs"])  # the input stores the sweep recorded reading
+    inputs = json.loads(ds.attrs["inputs"])  # the input stores the sweep recorded reading
     g_all = ds["gamma"].values
     want = np.unique(np.r_[g_all[:: cfg["sweep"]["distance_every"]], cfg["sweep"]["distance_gammas"]])
     np.testing.assert_allclose(ds["gamma_d"].values, want, rtol=0, atol=0)

@@ -28,8 +28,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .events import EV_HEEL, EV_HIP, _dpoly, _poly, _poly2, locate_heelstrike
 from .model import section_state
 
@@ -69,21 +69,21 @@ _H_MIN = 1e-3
 # badly, slower than scalar code with two partial sums.
 _FM = {"contract"}
 
-# Why each step ended. 0 means a heelstrike (a step was taken).
-FALL_NONE = 0
-FALL_BACKWARD = 1  # stance energy below the saddle's on the far side: decided at t = 0
-FALL_HIP_GROUND = 2  # theta1 reached -pi/2 and the swing foot never touched the slope (theta1 < 0)
-FALL_CONTACT_AWAY = 3  # theta1 reached -pi/2; the swing foot touched the slope only moving away
-FALL_TIMEOUT = 4  # no admissible heelstrike before t_max (slow passage near the saddle)
-FALL_INVALID = 5  # start is not a post-impact state (theta1 <= 0 or non-finite)
-
+# Why a stride ended: the one table of the cause codes (the kernels return them as int8, the steps
+# store's ``fall`` holds them, its attr ``fall_codes`` is this table) and their messages. Every code
+# is produced by some start: tests/test_fall_causes.py walks the table.
 FALL_CAUSES = {
-    FALL_NONE: "stepped: admissible heelstrike (2th1-th2=0, th1<0, 2th1'-th2'<0)",
-    FALL_BACKWARD: "fell backward: stance energy below the saddle's on its far side (t=0)",
-    FALL_HIP_GROUND: "fell forward: hip hit the ground (th1=-pi/2), swing foot never touched",
-    FALL_CONTACT_AWAY: "fell forward: swing foot touched the slope only moving away (2th1'-th2'>=0)",
-    FALL_TIMEOUT: "no admissible heelstrike before t_max",
-    FALL_INVALID: "not a post-impact state (th1<=0 or non-finite)",
+    (FALL_NONE := 0): "stepped: admissible heelstrike (2th1-th2=0, th1<0, 2th1'-th2'<0)",
+    (FALL_BACKWARD := 1): "fell backward: stance energy below the saddle's on its far side",
+    (FALL_HIP_GROUND := 2): "fell forward: hip hit the ground (th1=-pi/2), swing foot never touched",
+    (FALL_CONTACT_AWAY := 3): (
+        "fell forward: hip hit the ground (th1=-pi/2), swing foot touched the slope only moving "
+        "away (2th1'-th2'>=0)"
+    ),
+    (FALL_TIMEOUT := 4): "no admissible heelstrike before t_max (slow passage near the saddle)",
+    # Non-finite starts: the public functions raise ValueError before any kernel runs; the kernels'
+    # own guard (which also answers this code) only keeps NaN out of the integration.
+    (FALL_INVALID := 5): "not a post-impact state: the start has theta1 <= 0",
 }
 
 # Rows of the workspace.

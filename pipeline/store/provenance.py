@@ -6,6 +6,7 @@ import datetime as _dt
 import functools
 import hashlib
 import json
+import os
 from importlib import metadata
 
 from .keys import SCHEMA_VERSION
@@ -29,8 +30,12 @@ def versions() -> dict:
     return out
 
 
-def provenance(stage: str, gamma, config_yaml: str, key: str, code: str) -> dict:
-    """The attrs every store carries (data contract): what was read, its hash, code and versions."""
+def provenance(stage: str, gamma, config_yaml: str, key: str, code: str, inputs: dict | None = None) -> dict:
+    """The attrs every store carries (data contract): what was read, its hash, code and versions.
+
+    ``inputs`` maps each input label to the path of the store read under it; the attr ``inputs`` is
+    its JSON text, label -> the store's file name (``json.loads`` reads it back).
+    """
     return {
         "stage": stage,
         "gamma": float(gamma) if gamma is not None else "all",
@@ -41,5 +46,6 @@ def provenance(stage: str, gamma, config_yaml: str, key: str, code: str) -> dict
         "package_versions": json.dumps(versions(), sort_keys=True),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "schema_version": SCHEMA_VERSION,
+        "inputs": json.dumps({n: os.path.basename(p) for n, p in (inputs or {}).items()}, sort_keys=True),
         "complete": False,
     }
