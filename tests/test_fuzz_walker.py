@@ -97,13 +97,42 @@ def test_orbit(pt, gamma, n):
     assert pts.shape[0] == times.shape[0] + 1 <= n + 1
 
 
+def _valid_settings(order, tol, h_max, t_max, dt_scan):
+    """The documented domain of IntegratorSettings, written out here: an integer order in 2..40 and
+    positive finite numbers for the rest."""
+    return (
+        isinstance(order, int)
+        and not isinstance(order, bool)
+        and 2 <= order <= 40
+        and all(isinstance(x, float) and math.isfinite(x) and x > 0 for x in (tol, h_max, t_max, dt_scan))
+    )
+
+
+def _settings_verdict(order, tol, h_max, t_max, dt_scan):
+    try:
+        s = walker.IntegratorSettings(order=order, tol=tol, h_max=h_max, t_max=t_max, dt_scan=dt_scan)
+    except ValueError as exc:
+        assert str(exc) and "\n" not in str(exc)
+        return False
+    assert s.args() == (order, tol, h_max, t_max, dt_scan)
+    return True
+
+
 @FAST
 @given(st.integers(-1, 45), anyfloat, anyfloat, anyfloat, anyfloat)
 def test_integrator_settings(order, tol, h_max, t_max, dt_scan):
-    try:
-        walker.IntegratorSettings(order=order, tol=tol, h_max=h_max, t_max=t_max, dt_scan=dt_scan)
-    except ValueError as exc:
-        assert str(exc)
+    args = (order, tol, h_max, t_max, dt_scan)
+    assert _settings_verdict(*args) == _valid_settings(*args), args
+
+
+@pytest.mark.parametrize("order", [1, 2, 40, 41])
+@pytest.mark.parametrize("field", range(4))
+@pytest.mark.parametrize("value", [0.0, -0.0, -1e-300, 1e-300, 1e300, math.inf, math.nan])
+def test_integrator_settings_edges(order, field, value):
+    """The edges of the domain, each argument in turn (a fuzz run may miss a boundary)."""
+    args = [order, 1e-12, 0.5, 20.0, 0.05]
+    args[1 + field] = value
+    assert _settings_verdict(*args) == _valid_settings(*args), args
 
 
 # Not ``ints``: its int16 edge values are for step counts, and a period of 32767 is valid but makes

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from reference import ref_count_steps, ref_stride
 from scipy import stats
 
 import walker
@@ -127,12 +128,31 @@ def test_map_at_sigma_zero_equals_count_steps():
     assert 0 < np.count_nonzero(fall == 0) < 64  # the sample holds basin points and falls
 
 
-def test_standin_at_sigma_zero_equals_count_steps():
+def test_standin_and_kernel_at_sigma_zero_follow_the_scipy_reference(fixed_point):
+    """At sigma = 0 the stand-in and the noisy kernel (through terrain.walk) both give the step
+    counts, fall codes and end points of the scipy DOP853 reference iterated stride by stride
+    (tests/reference.py); a disagreement is allowed only on an orbit passing within 1e-6 of a
+    boundary of D (the reference's margin), as in test_stride.py."""
     th, dth = walker.from_rotated(*_window(12, 4))
-    s1 = walker.count_steps(th, dth, GAMMA, 15)
-    s2 = standin_count(th, dth, GAMMA, 0.0, 15)
-    for a, b in zip(s1, s2, strict=True):
-        assert np.array_equal(a, b)
+    # and two starts near the fixed point, which keep walking (a reference stride costs 0.4 s)
+    th, dth = (
+        np.append(th, fixed_point[0] + [0.003, -0.002]),
+        np.append(dth, fixed_point[1] + [-0.003, 0.001]),
+    )
+    stand = standin_count(th, dth, GAMMA, 0.0, 6)
+    kern = walker.noisy_count_steps(th, dth, GAMMA, 0.0, 6, seed=5)
+    walked, cens, _ = terrain.walk(th, dth, GAMMA, 0.0, np.arange(th.size), n_max=6, max_rounds=1)
+    assert np.array_equal(walked, kern[0]) and np.array_equal(cens, kern[3] == 0)
+    for i in range(th.size):
+        steps, end_th, end_dth, cause, margin = ref_count_steps(th[i], dth[i], GAMMA, 6)
+        for name, got in (("stand-in", stand), ("kernel", kern)):
+            same = got[0][i] == steps and got[3][i] == cause
+            assert same or margin < 1e-6, (name, i, got[0][i], steps, got[3][i], cause)
+            if same:
+                np.testing.assert_allclose([got[1][i], got[2][i]], [end_th, end_dth], atol=1e-8)
+    # walkers that keep going, ones that fall at once and ones that fall later, two fall causes
+    assert np.count_nonzero(stand[3] == 0) == 2 and len(set(stand[0].tolist())) >= 3
+    assert len(set(stand[3].tolist())) >= 3
 
 
 def _window(n, seed):
@@ -273,6 +293,46 @@ def test_round_seeds_are_fresh_and_reproducible():
     assert all(0 <= s < 2**64 for s in seeds)
 
 
+def countdown_counter(calls):
+    """A deterministic counter: a walker at ``theta1 = L`` has ``L`` successful strides left, so a
+    call takes ``min(L, n_max)`` of them, falls where ``L < n_max`` and returns ``L - steps`` as its
+    end state; every call's seed is appended to ``calls``."""
+
+    def count(
+        theta1, dtheta1, gamma, sigma, n_max, seed=0, settings=None, *, start_index=None, parallel=True
+    ):
+        calls.append(int(seed))
+        life = np.asarray(theta1, dtype=float).round().astype(np.int64)
+        steps = np.minimum(life, n_max)
+        return steps.astype(np.int16), (life - steps).astype(float), np.asarray(dtheta1), (life < n_max)
+
+    return count
+
+
+def test_continued_walkers_carry_their_state_and_total_exactly():
+    """Walkers with a known number of strides left, continued in rounds of 3: each total is exactly
+    that number, those left at the cap (3 x 4 = 12 strides) censored at 12, the strides simulated
+    are the successful ones plus one fatal stride per fall, and round r uses round_seed(seed, r)
+    (fresh keys: not a replay of round 0's slopes)."""
+    life = np.array([0, 1, 2, 3, 4, 7, 11, 12, 13, 40])
+    calls = []
+    steps, cens, strides = terrain.walk(
+        life.astype(float),
+        np.zeros(life.size),
+        GAMMA,
+        0.001,
+        np.arange(life.size),
+        seed=7,
+        n_max=3,
+        max_rounds=4,
+        counter=countdown_counter(calls),
+    )
+    np.testing.assert_array_equal(steps, np.minimum(life, 12))
+    np.testing.assert_array_equal(cens, life >= 12)
+    assert strides == np.minimum(life, 12).sum() + np.count_nonzero(life < 12)
+    assert calls == [montecarlo.round_seed(7, r) for r in range(4)] and len(set(calls)) == 4
+
+
 def test_continued_walkers_match_one_long_call(fixed_point):
     n = 6000
     x = np.full(n, fixed_point[0]), np.full(n, fixed_point[1])
@@ -288,16 +348,60 @@ def test_continued_walkers_match_one_long_call(fixed_point):
 # -- the attractor run -----------------------------------------------------------------------------
 
 
+def start_geometric_counter(starts, p_fall):
+    """Like :func:`geometric_counter`, but a walker starting at ``starts[j]`` falls with probability
+    ``p_fall[j]`` per stride (steps from it ~ Geometric, mean ``(1 - p_j) / p_j``)."""
+
+    def count(
+        theta1, dtheta1, gamma, sigma, n_max, seed=0, settings=None, *, start_index=None, parallel=True
+    ):
+        idx = np.asarray(start_index, dtype=np.uint64).ravel()
+        rng = np.random.default_rng([int(seed) % 2**63, int(idx[0]) if idx.size else 0, idx.size])
+        th = np.asarray(theta1, dtype=float).ravel()
+        which = np.argmin(np.abs(th[:, None] - starts[None, :, 0]), axis=1)
+        t = rng.geometric(np.asarray(p_fall)[which]) - 1
+        steps = np.minimum(t, n_max)
+        return steps.astype(np.int16), th, np.asarray(dtheta1), (t < n_max).astype(np.int8)
+
+    return count
+
+
 def test_attractor_lifetime_period_two_and_survival():
-    res = terrain.attractor_lifetime(0.016, 0.002, 4000, seed=4)
-    assert res.starts.shape == (2, 2) and res.start_mean.shape == (2,)
-    assert res.mean == pytest.approx(res.start_mean.mean(), rel=1e-12)  # 2000 walkers at each point
-    assert res.sem == pytest.approx(res.steps.std(ddof=1) / math.sqrt(4000))
+    """From the period-2 orbit at gamma 0.016 (its two points checked against the scipy reference
+    stride), walkers alternate between the two points; with a counter whose fall probability is
+    0.1 from one point and 0.2 from the other, every summary has a closed form: start means 9 and 4,
+    the mean 6.5, the standard deviation of the mixture sqrt((90 + 20) / 2 + 2.5^2), the survival
+    curve ((0.9^n + 0.8^n) / 2) inside its 95 % bands at most n."""
+    n = 20000
+    starts = terrain.attractor_starts(0.016)
+    assert starts.shape == (2, 2)
+    for j in range(2):
+        a, b, _, cause = ref_stride(*starts[j], 0.016)
+        assert cause == walker.FALL_NONE
+        np.testing.assert_allclose([a, b], starts[1 - j], atol=1e-8)
+    assert abs(starts[0, 0] - starts[1, 0]) > 1e-3  # two distinct points: the counter tells them apart
+    p_fall = np.array([0.1, 0.2])
+    res = terrain.attractor_lifetime(0.016, 0.002, n, seed=4, counter=start_geometric_counter(starts, p_fall))
+    np.testing.assert_array_equal(res.starts, starts)
+    mu = (1 - p_fall) / p_fall
+    sd = np.sqrt(1 - p_fall) / p_fall
+    np.testing.assert_allclose(res.start_mean, mu, atol=float(4 * sd.max() / math.sqrt(n / 2)))
+    np.testing.assert_allclose(res.start_sem, sd / math.sqrt(n / 2), rtol=0.1)
+    sd_all = math.sqrt(np.mean(sd**2) + np.var(mu))
+    assert res.mean == pytest.approx(mu.mean(), abs=4 * sd_all / math.sqrt(n))
+    assert res.sem == pytest.approx(sd_all / math.sqrt(n), rel=0.05)
     s = res.survival
-    assert s.p[0] == 1.0 and np.all(np.diff(s.p) <= 0) and np.all((s.lower <= s.p) & (s.p <= s.upper))
+    exact = 0.5 * ((1 - p_fall[0]) ** s.n + (1 - p_fall[1]) ** s.n)
+    inside = (s.lower <= exact) & (exact <= s.upper)
+    assert s.p[0] == 1.0 and np.all(np.diff(s.p) <= 0) and np.mean(inside[:40]) >= 0.85
     # mean = sum over n >= 1 of P(steps >= n)
     assert res.mean == pytest.approx(s.p[1:].sum(), rel=1e-12)
-    assert res.n_censored == 0 and not res.tail and res.strides == res.steps.sum() + 4000
+    assert res.n_censored == 0 and not res.tail and res.strides == res.steps.sum() + n
+    # the real walker from those points: every walker falls, 2000 from each point
+    real = terrain.attractor_lifetime(0.016, 0.002, 4000, seed=4)
+    np.testing.assert_array_equal(real.starts, starts)
+    assert real.n_censored == 0 and real.strides == real.steps.sum() + 4000
+    assert real.mean == pytest.approx(real.start_mean.mean(), rel=1e-12)
 
 
 def test_attractor_lifetime_with_a_stand_in_counter_and_known_answer():

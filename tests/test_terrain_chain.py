@@ -14,10 +14,12 @@ import math
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from scipy import stats as sp_stats
 
 import walker
 from walker import terrain
 from walker.terrain import cells
+from walker.terrain.chain import LIFT_BINS
 
 GAMMA = 0.011
 
@@ -84,8 +86,9 @@ def test_ar1_exit_time_matches_nystrom():
     sol = terrain.solve_chain(ch)
     at = ch.states(np.array([[0.0], [0.5]]))
     np.testing.assert_allclose(sol.mean_steps[at], ref, rtol=3e-3)
+    # a rule of 4 node sets, taken together as one finer rule (as terrain_chain's first stride)
     point, off = terrain.mean_steps_at(
-        ch, sol, [[0.0], [0.5]], _ar1, *terrain.normal_quadrature(0.0, S, 1024)
+        ch, sol, [[0.0], [0.5]], _ar1, *terrain.normal_quadrature(0.0, S, 256, 4)
     )
     np.testing.assert_allclose(point, ref, rtol=3e-3)
     assert np.all(off == 0)
@@ -113,16 +116,48 @@ def test_ar1_converges_as_cells_shrink():
     assert errs[0] > errs[1] > errs[2] and errs[2] / ref < 1e-3
 
 
+def _nystrom_box(x, half=0.5, n=200):
+    """The AR(1) followed only while in ``(-half, half)`` (fall at ``|y| >= 1``, escape between):
+    at ``x``, the mean strides counting the escaping one and the escape probability, and the
+    quasi-stationary law's escape fraction, by Gauss-Legendre Nystrom on the box."""
+    y, w = np.polynomial.legendre.leggauss(n)
+    y, w = half * y, half * w
+
+    def kernel(u, v):
+        return np.exp(-0.5 * ((v[None, :] - A * u[:, None]) / S) ** 2) / (S * math.sqrt(2 * math.pi))
+
+    def p_out(u, edge):  # P(|A u + S xi| >= edge)
+        return sp_stats.norm.sf((edge - A * u) / S) + sp_stats.norm.cdf((-edge - A * u) / S)
+
+    k = kernel(y, y) * w[None, :]
+    p_fall, p_esc = p_out(y, 1.0), p_out(y, half) - p_out(y, 1.0)
+    m = np.linalg.solve(np.eye(n) - k, 1.0 - p_fall)
+    e = np.linalg.solve(np.eye(n) - k, p_esc)
+    x = np.atleast_1d(x)
+    kx = kernel(x, y) * w[None, :]
+    lam, vec = np.linalg.eig(k.T)
+    q = np.abs(vec[:, int(np.argmax(lam.real))].real)  # masses of the QSD at the nodes
+    return (
+        1.0 - p_out(x, 1.0) + kx @ m,
+        p_out(x, half) - p_out(x, 1.0) + kx @ e,
+        q @ p_esc / (q @ (p_esc + p_fall)),
+    )
+
+
 def test_box_smaller_than_the_interval_reports_the_escape():
-    ref = _nystrom(0.0)[0][0]
-    nodes, w = terrain.normal_quadrature(0.0, S, 64, 3)
-    ch = terrain.build_cell_chain(_ar1, _line_grid(-0.5, 0.5, 200), [[0.0]], nodes, w, 3)
+    """Cells on (-0.5, 0.5) only: what leaves them is reported as escape, against Nystrom on the box
+    (the mean counts the escaping stride and stops there, a lower bound of the full lifetime)."""
+    m_ref, e_ref, qe_ref = _nystrom_box(0.0)
+    # the box's edge cuts through the noise: a fine slope rule (64 bins are 1 % off here, measured)
+    nodes, w = terrain.normal_quadrature(0.0, S, 1024)
+    ch = terrain.build_cell_chain(_ar1, _line_grid(-0.5, 0.5, 400), [[0.0]], nodes, w, 1)
     sol = terrain.solve_chain(ch)
     at = ch.states(np.array([[0.0]]))[0]
-    np.testing.assert_allclose(_row_sums(ch), 1.0, atol=1e-14)
-    assert 0.5 < sol.p_escaped[at] < 1.0 and 0 < sol.qsd_escape < 1
-    # escaped walkers stop being followed: a lower bound, counting the escaping stride
-    assert 1.0 < sol.mean_steps[at] < ref
+    np.testing.assert_allclose(_row_sums(ch), 1.0, atol=1e-13)
+    assert sol.p_escaped[at] == pytest.approx(e_ref[0], rel=1e-3)
+    assert sol.mean_steps[at] == pytest.approx(m_ref[0], rel=3e-3)
+    assert sol.qsd_escape == pytest.approx(qe_ref, rel=1e-3)
+    assert 0.5 < sol.p_escaped[at] < 1.0 and 1.0 < sol.mean_steps[at] < _nystrom(0.0)[0][0]
 
 
 # -- the walker ------------------------------------------------------------------------------------
@@ -148,16 +183,47 @@ def test_chain_at_sigma_zero_is_the_stride_map():
     assert np.count_nonzero(f) > 0 and np.count_nonzero(f == 0) > 0
 
 
-def test_walker_chain_structure():
-    res = terrain.terrain_chain(GAMMA, 0.003, 48, n_slopes=16)
+@pytest.fixture(scope="module")
+def walker_chain():
+    """The walker's chain at gamma 0.011, sigma 0.003 with 2 x 2 sample points a cell (so the slope
+    rule has 4 node sets) and a 20000-walker Monte Carlo from the same attractor."""
+    res = terrain.terrain_chain(GAMMA, 0.003, 48, 2, n_slopes=16)
+    return res, terrain.attractor_lifetime(GAMMA, 0.003, 20000, seed=11)
+
+
+def test_walker_chain_structure(walker_chain):
+    """The solution against dense numpy linear algebra on the same Q (another algorithm than the
+    sparse LU and ARPACK), the estimate from the attractor point against its definition (one exact
+    stride on each node of the fine rule, then the cells) and both estimates against the Monte
+    Carlo (the 48-cell chain is 5 % short of it: measured 7.08 and 7.00 against 7.41 +- 0.04)."""
+    res, mc = walker_chain
     ch, sol = res.chain, res.solution
-    assert isinstance(ch.Q, sp.csr_matrix) and ch.Q.shape == (res.n_states, res.n_states)
+    n = res.n_states
+    assert isinstance(ch.Q, sp.csr_matrix) and ch.Q.shape == (n, n) and ch.nodes.shape == (4, 16)
     np.testing.assert_allclose(_row_sums(ch), 1.0, atol=1e-13)
+    a = np.eye(n) - ch.Q.toarray()
+    np.testing.assert_allclose(sol.mean_steps, np.linalg.solve(a, 1.0 - ch.p_fall), rtol=1e-9)
+    # every walk ends, by a fall or by leaving the box
+    np.testing.assert_allclose(np.linalg.solve(a, ch.p_fall) + sol.p_escaped, 1.0, atol=1e-9)
+    w, v = np.linalg.eig(ch.Q.toarray().T)
+    k = int(np.argmax(w.real))
+    assert res.lambda2 == pytest.approx(w[k].real, abs=1e-10)
+    np.testing.assert_allclose(sol.qsd, np.abs(v[:, k].real) / np.abs(v[:, k].real).sum(), atol=1e-9)
     assert 0 < res.lambda2 < 1 and res.relaxation == pytest.approx(1 / (1 - res.lambda2))
-    assert np.all(sol.qsd >= 0) and sol.qsd.sum() == pytest.approx(1.0)
     assert np.all(res.p_escape < 1e-3) and res.qsd_escape < 1e-3
-    assert res.mean_point[0] == pytest.approx(res.mean_cell[0], rel=0.1)
-    assert res.starts.shape == (1, 2)
+    assert res.starts.shape == (1, 2) and res.mean_cell[0] == sol.mean_steps[ch.states(res.starts)[0]]
+    # mean_point by its definition: the first stride exact, on all 4 x 512 nodes at once
+    nodes, wts = terrain.slope_quadrature(GAMMA, 0.003, LIFT_BINS, 4)
+    x = res.starts[0]
+    total = 0.0
+    for g, wt in zip(nodes.ravel(), np.broadcast_to(wts / 4, nodes.shape).ravel(), strict=True):
+        th, dth, _, fall = walker.stride(x[0], x[1], float(g))
+        if fall == 0:
+            at = ch.states(np.array([[th, dth]]))[0]
+            total += wt * (1.0 + (sol.mean_steps[at] if at >= 0 else 0.0))
+    assert res.mean_point[0] == pytest.approx(total, rel=1e-12)
+    for est in (res.mean_point[0], res.mean_cell[0]):
+        assert abs(est - mc.mean) < 0.08 * mc.mean + 3 * mc.sem, (est, mc.mean)
 
 
 def test_chain_agrees_with_monte_carlo_on_a_short_lived_case():

@@ -6,14 +6,19 @@ from __future__ import annotations
 
 import json
 import os
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import xarray as xr
+from reference import ref_stride
 
 from pipeline.testing import run_cli, statuses
 
 SMOKE = ["task=terrain", "terrain=smoke", "grid=smoke"]
+# Mean steps to fall from the attractor, Monte Carlo of 100 000 walkers (docs/terrain.md's table,
+# sems 0.02 to 0.03): what a 200-walker store must agree with at its own sem.
+DOCUMENTED_MC_MEAN = {(0.011, 0.002): 13.426, (0.011, 0.003): 7.405, (0.016, 0.002): 9.393}
 
 
 @pytest.fixture(scope="module")
@@ -78,12 +83,50 @@ def test_terrain_map_does_not_depend_on_the_tiling(run):
 
 
 def test_a_sweep_over_two_slopes(tmp_path):
+    import walker
+    from pipeline.config import compose_plain, integrator_settings
+
     res = run_cli(
         [*SMOKE, "gamma=0.011,0.016", "--multirun", f"output.root={tmp_path}/out"], tmp_path, timeout=900
     )
     assert res.returncode == 0, res.stderr[-3000:]
-    got = sorted(p.name.split("-")[0] for p in (tmp_path / "out" / "store" / "terrain").glob("*.zarr"))
-    assert got == ["gamma=0.011", "gamma=0.016"]
+    paths = sorted((tmp_path / "out" / "store" / "terrain").glob("*.zarr"))
+    assert [p.name.split("-")[0] for p in paths] == ["gamma=0.011", "gamma=0.016"]
+    # each store is its own slope's: the walkers start on that slope's periodic orbit (one point at
+    # 0.011, the two of the period-2 orbit at 0.016), an orbit of the scipy reference stride there
+    for path, gamma, period in zip(paths, (0.011, 0.016), (1, 2), strict=True):
+        ds = xr.open_zarr(path)
+        starts = np.column_stack([ds["start_theta1"].values, ds["start_dtheta1"].values])
+        assert starts.shape == (period, 2), (gamma, starts)
+        for j in range(period):
+            a, b, _, cause = ref_stride(*starts[j], gamma)
+            assert cause == 0, (gamma, j)
+            np.testing.assert_allclose([a, b], starts[(j + 1) % period], atol=1e-8)
+        # the store's Monte Carlo is walker's at the store's own slope, walker for walker: the same
+        # starts, seeds and settings give the same walks (a stage computing every slope at one
+        # gamma fails here; 200 walkers could not tell 0.011 from 0.016 by their mean alone)
+        cfg = compose_plain([*SMOKE, f"gamma={gamma}", f"output.root={tmp_path}/out"])
+        t = cfg["terrain"]
+        orbit = SimpleNamespace(fell=False, orbit=SimpleNamespace(points=starts), points=starts)
+        for k, sigma in enumerate(ds["sigma"].values):
+            direct = walker.attractor_lifetime(
+                gamma,
+                float(sigma),
+                t["walkers"],
+                attractor=orbit,
+                seed=t["seed"],
+                n_max=t["n_max"],
+                max_rounds=t["rounds"],
+                settings=integrator_settings(cfg["integrator"]),
+            )
+            assert float(ds["mc_mean"].values[k]) == direct.mean, (gamma, sigma)
+        # more noise, shorter lives (the smoke preset's sigmas are 0.002 < 0.003)
+        assert np.all(np.diff(ds["sigma"].values) > 0) and np.all(np.diff(ds["mc_mean"].values) < 0), gamma
+        # and the lifetimes of docs/terrain.md's table (100 000 walkers) within this store's error
+        for sigma, mc, sem in zip(ds["sigma"].values, ds["mc_mean"].values, ds["mc_sem"].values, strict=True):
+            ref = DOCUMENTED_MC_MEAN.get((gamma, round(float(sigma), 6)))
+            if ref is not None:
+                assert abs(mc - ref) < 4 * sem, (gamma, sigma, mc, sem, ref)
 
 
 @pytest.mark.parametrize(
