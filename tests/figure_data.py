@@ -272,6 +272,8 @@ def metrics_dataset(steps):
             "alpha_stderr": ((), 0.02),
             "alpha_grid_err": ((), 0.03),
             "f_prefactor": ((), 2.0),
+            "S_b": ((), 0.55),  # synthetic basin entropies, either side of ln 2
+            "S_bb": ((), 0.85),
             "f_eps": ("eps", 2.0 * eps**alpha),
             "width_D": ("v", in_d.sum(axis=1) * dx),
             "width_B": ("v", in_b.sum(axis=1) * dx),
@@ -280,6 +282,32 @@ def metrics_dataset(steps):
         },
         coords={"eps": ("eps", eps), "v": ("v", y)},
         attrs={"stage": "metrics", "gamma": float(steps.attrs["gamma"]), "grid": "rotated"},
+    )
+
+
+def terrain_map_dataset(steps, walkers=8, survive=5):
+    """A ``terrain_map`` store on the grid of ``steps``, standing in for rough ground: a start that
+    walked s steps on flat ground lasts about s here, so P(at least ``survive`` steps) is the
+    fraction of ``walkers`` whose count s - k (k = 0 .. walkers - 1) reaches ``survive``; zero
+    outside D and where s < survive."""
+    s = np.asarray(steps["steps"].values, dtype=float)
+    k = np.arange(walkers)[:, None, None]
+    lasted = np.clip(s[None] - k, 0, None)
+    dims = ("y", "x")
+    return xr.Dataset(
+        {
+            "mean_steps": (dims, lasted.mean(axis=0)),
+            "p_survive": (dims, (lasted >= survive).mean(axis=0)),
+        },
+        coords={"x": steps["x"], "y": steps["y"]},
+        attrs={
+            "stage": "terrain_map",
+            "frame": steps.attrs["frame"],
+            "sigma": 0.002,
+            "walkers": int(walkers),
+            "map_survive": int(survive),
+            "gamma": float(steps.attrs["gamma"]),
+        },
     )
 
 
@@ -301,8 +329,8 @@ def build_data(specs, shape=(40, 40), n_max=20, zoom_shape=None):
             if need in data:
                 continue
             g = need.gamma
-            if need.stage == "steps":
-                data[need] = steps(g, need.grid)
+            if need.stage == "steps":  # the rough-terrain map's own grid: the rotated window here
+                data[need] = steps(g, "rotated" if need.grid == "terrain" else need.grid)
             elif need.stage == "manifolds":
                 data[need] = manifolds_dataset(g)
             elif need.stage == "attractor":
@@ -318,6 +346,8 @@ def build_data(specs, shape=(40, 40), n_max=20, zoom_shape=None):
                 data[need] = sweep
             elif need.stage == "metrics":
                 data[need] = metrics_dataset(steps(g, need.grid or "rotated"))
+            elif need.stage == "terrain_map":
+                data[need] = terrain_map_dataset(steps(g, "rotated"))
             else:
                 raise ValueError(f"no test data builder for stage {need.stage!r}")
     return data

@@ -13,8 +13,11 @@ from figure_data import build_data, steps_dataset
 from matplotlib.image import imread
 
 from pipeline.config.grids import load_grid, window
-from pipeline.figures import FIGURES, FigureSpec, Need, save, show
-from pipeline.figures.base import grid_extent
+from pipeline.figures import FIGURES, FigureSpec, Need, Number, save, show, terrain_specs
+from pipeline.figures.categorical import categorical_map
+from pipeline.figures.maps import FALL_COLORS, step_classes
+from pipeline.figures.metrics import ALPHA_RANGE, NEAR_CRISIS, clipped_bar
+from pipeline.figures.stores import grid_array, grid_extent
 from walker.paper import ROTATED_WINDOW, SECTION_WINDOW
 
 FIG07_WINDOW = window(load_grid("fig07"))
@@ -234,3 +237,139 @@ def test_linearized_figures_drop_points_past_the_fold():
     fig = _draw(spec, {LIN: ds})
     drawn = np.concatenate([ln.get_xdata() for ax in fig.axes for ln in ax.get_lines()]).astype(float)
     assert not np.any(np.isin(drawn[np.isfinite(drawn)], c2_off))
+
+
+def _spec(name, specs=FIGURES):
+    return next(s for s in specs if s.name == name)
+
+
+def test_categorical_maps_have_one_drawing(data):
+    """The fall causes and the step classes are drawn by categorical_map: every cell in the colour of
+    its own code or class; no figure module builds a categorical colour map of its own."""
+    import pathlib
+
+    need = Need("steps", 0.011, "rotated")
+    fall, steps = grid_array(data[need], "fall"), grid_array(data[need], "steps")
+    im = _draw(_spec("extra_fall_causes"), data).axes[0].get_images()[0]
+    want = np.array([matplotlib.colors.to_rgba(FALL_COLORS[c]) for c in fall.ravel()])
+    assert np.allclose(im.to_rgba(im.get_array()).reshape(-1, 4), want)
+    im = _draw(_spec("extra_steps_map"), data).axes[0].get_images()[0]
+    classes = np.array(step_classes(int(data[need].attrs["n_max"])))[np.asarray(im.get_array())]
+    assert np.all((classes[..., 0] <= steps) & (steps <= classes[..., 1]))
+    src = pathlib.Path(__file__).resolve().parents[1] / "pipeline" / "figures"
+    users = sorted(p.name for p in src.glob("*.py") if "BoundaryNorm" in p.read_text())
+    assert users == ["categorical.py"]
+
+
+def test_categorical_map_refuses_an_index_without_a_colour():
+    fig = matplotlib.figure.Figure()
+    ax = fig.subplots()
+    with pytest.raises(ValueError, match="index"):
+        categorical_map(ax, np.array([[0, 2]]), ["white", "red"], extent=(0, 1, 0, 1))
+    with pytest.raises(ValueError, match="extent or mesh"):
+        categorical_map(ax, np.array([[0, 1]]), ["white", "red"])
+
+
+def test_show_says_why_instead_of_nan():
+    """A number or error bar the store does not hold (NaN) prints the declared reason, never 'nan'."""
+    import xarray as xr
+
+    need = Need("metrics", 0.011, "rotated")
+    ds = xr.Dataset({"a": ((), 0.376), "a_err": ((), np.nan), "b": ((), np.nan)})
+    with_err = Number("x", need, "var:a", "rad", error="var:a_err", no_error="no error: two points")
+    got = show(with_err, {need: ds})
+    assert got.text == "0.376 rad (no error: two points)" and got.reason == "no error: two points"
+    bracket = Number("x", need, "var:a", "rad", lower="var:a_err", no_error="no lower end")
+    assert show(bracket, {need: ds}).text == "0.376 [none, 0.376] rad (no lower end)"
+    got = show(Number("x", need, "var:b", "rad", missing="no boundary"), {need: ds})
+    assert got.text == "none (no boundary)" and got.reason == "no boundary"
+    assert show(Number("x", need, "var:a", error="var:a"), {need: ds}).reason is None
+    for spec in FIGURES:  # every declared reason is a phrase, not the default's "nan"
+        for number in spec.numbers.values():
+            assert "nan" not in (number.missing + number.no_error).lower().split()
+
+
+def test_fig13_inset_has_ticks_and_a_scale_bar(data):
+    """The contact inset is sized: ticks with labels on both axes and a scale bar whose drawn length
+    is the length it prints, shorter than the inset is wide."""
+    import re
+
+    fig = _draw(_spec("fig13b_crisis_gamma0.01903"), data)
+    fig.canvas.draw()
+    (ins,) = fig.axes[0].child_axes
+    for axis in (ins.xaxis, ins.yaxis):
+        labels = [t.get_text() for t in axis.get_ticklabels() if t.get_text()]
+        assert len(labels) >= 2
+    texts = [t.get_text() for t in ins.texts if t.get_text().endswith(" rad")]
+    assert len(texts) == 1
+    printed = float(re.match(r"([0-9.e+-]+) rad", texts[0]).group(1))
+    bar = next(ln for ln in ins.get_lines() if ln.get_linewidth() == 2.0)
+    x = bar.get_xdata()
+    assert abs(x[1] - x[0]) == pytest.approx(printed, rel=1e-2)
+    assert abs(x[1] - x[0]) < abs(np.subtract(*ins.get_xlim()))
+
+
+def test_bifurcation_legend_marker_is_the_dot_size(data):
+    fig = _draw(_spec("crisis_bifurcation"), data)
+    ax = fig.axes[0]
+    (size,) = set(ax.collections[0].get_sizes())
+    handle = ax.get_legend().legend_handles[0]
+    assert handle.get_label() == "attractor"
+    assert handle.get_markersize() == pytest.approx(np.sqrt(size))
+
+
+def _overlaps(a, b):
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+@pytest.mark.parametrize("name", ["metrics_areas_alpha", "metrics_uncertainty", "metrics_widths"])
+def test_metrics_legends_lie_over_no_axes(name, data):
+    fig = _draw(_spec(name), data)
+    fig.canvas.draw()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    assert legends
+    for leg in legends:
+        for ax in fig.axes:
+            assert not _overlaps(leg.get_window_extent(), ax.get_window_extent())
+
+
+def test_metrics_areas_alpha_near_crisis_magnified_alpha_clipped(data):
+    """The slopes from NEAR_CRISIS on have an axis of their own, on which they stand apart; alpha's
+    error bars stay in its admissible (0, 1] even where the errors are larger than alpha."""
+    spec = _spec("metrics_areas_alpha")
+    mine = {n: data[n].copy() for n in spec.needs}
+    for ds in mine.values():
+        ds["alpha_grid_err"] = ((), 0.6)  # alpha +- 0.6 would reach below 0 and above 1
+    fig = spec.draw(mine, {})
+    fig.canvas.draw()
+    assert sum(ax.get_legend() is not None for ax in fig.axes) == 3  # one a row, beside it
+    assert len(fig.axes) == 6  # three rows, far from and near the crisis
+    near = sorted(float(n.gamma) for n in spec.needs if n.gamma >= NEAR_CRISIS)
+    lo, hi = fig.axes[1].get_xlim()
+    assert lo < near[0] and near[-1] < hi
+    assert min(np.diff(near)) / (hi - lo) > 0.05
+    alpha_axes = fig.axes[2:4]
+    for ax in alpha_axes:
+        assert ax.get_ylim()[0] == ALPHA_RANGE[0]
+        for coll in ax.collections:
+            segs = np.concatenate([np.asarray(p) for p in coll.get_segments()])
+            assert segs[:, 1].min() >= ALPHA_RANGE[0] - 1e-12 and segs[:, 1].max() <= ALPHA_RANGE[1] + 1e-12
+    assert "clipped" in alpha_axes[0].get_ylabel()
+    assert np.allclose(clipped_bar([0.1, 0.9], [0.3, 0.3]), [[0.1, 0.3], [0.3, 0.1]])
+
+
+def test_terrain_map_draws_the_survival_probability_and_names_every_colour():
+    """Panel B is the probability itself (one image, 0 to 1 on its colour bar), the cells where no
+    walker survived white and named, D and B outlines named in its legend."""
+    spec = _spec("terrain_map_gamma0.011", terrain_specs([0.011], [0.002], 0.002))
+    data = build_data([spec], shape=(40, 40), n_max=20)
+    fig = _draw(spec, data)
+    ax2 = fig.axes[1]
+    (im,) = ax2.get_images()
+    p = grid_array(data[spec.needs[0]], "p_survive")
+    shown = np.ma.masked_invalid(im.get_array())
+    assert np.array_equal(shown.mask, p == 0) and np.allclose(shown.compressed(), p[p > 0])
+    assert im.get_clim() == (0, 1)
+    assert matplotlib.colors.to_hex(im.cmap(np.nan)) == "#ffffff"
+    labels = {t.get_text() for t in ax2.get_legend().get_texts()}
+    assert {"P = 0: every walker fell", "$D$ (deterministic)", "$B$ (deterministic)"} <= labels

@@ -7,6 +7,7 @@ import glob
 import json
 import math
 import os
+import re
 
 import pytest
 import xarray as xr
@@ -84,6 +85,69 @@ def test_report_json_agrees_with_the_stores(smoke_run):
             assert rec["grid"]["shape"] == [int(n) for n in ds["steps"].shape]
         seen += 1
     assert seen > 40
+
+
+_TOKEN = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE]([-+]?\d+))?$")
+
+
+def _printed_matches(token, value):
+    """``token``, a number as printed, is ``value`` rounded to the digits shown (half a unit in the
+    last printed place, a little more for the binary value behind it)."""
+    if value is None:  # NaN or inf in report.json: printed as "none" (or as what it is)
+        return token.lstrip("+-") in ("none", "nan", "inf")
+    if isinstance(value, list):  # a complex number kept as [real, imag]
+        return abs(complex(token) - complex(*value)) <= 1e-3 * max(abs(complex(*value)), 1e-12)
+    m = _TOKEN.match(token)
+    if m is None:
+        return False
+    mantissa = token.lower().split("e")[0]
+    decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    last = 10.0 ** (int(m.group(1) or 0) - decimals)
+    return abs(float(token) - float(value)) <= 0.51 * last + 1e-12 * abs(float(value))
+
+
+def _check_text(rec):
+    """The text of a report.json record is its value (then +- its error, then [lower, upper], then
+    its units, then the reason for what is missing) as printed: read back, each number rounds to
+    the record's own."""
+    text, value = rec["text"], rec["value"]
+    if rec.get("reason"):  # a missing value or error is said, not printed
+        assert text.endswith(f" ({rec['reason']})"), rec
+        text = text[: -len(rec["reason"]) - 3]
+        if value is None:
+            assert text == "none", rec
+            return
+    if rec["units"] not in ("", "1"):
+        assert text.endswith(" " + rec["units"]), rec
+        text = text[: -len(rec["units"]) - 1]
+    if rec["lower"] is not None or rec["upper"] is not None or (text.endswith("]") and " [" in text):
+        text, _, band = text.rpartition(" [")
+        lo, hi = band.rstrip("]").split(", ")
+        # an end that is None in report.json is NaN there, or absent and printed as the value
+        for tok, end in ((lo, rec["lower"]), (hi, rec["upper"])):
+            assert _printed_matches(tok, end) or (end is None and _printed_matches(tok, value)), rec
+    if rec["error"] is not None or " +- " in text:
+        text, _, err = text.partition(" +- ")
+        assert _printed_matches(err, rec["error"]), rec
+    if isinstance(value, str):
+        assert text == value, rec
+    elif isinstance(value, list) and not (len(value) == 2 and "j" in text and ", " not in text):
+        tokens = [] if text == "none" else text.split(", ")
+        assert len(tokens) == len(value) and all(map(_printed_matches, tokens, value)), rec
+    else:
+        assert _printed_matches(text, value), rec
+
+
+def test_every_text_prints_its_value(smoke_run):
+    """What a figure or the report prints for a number is that number: the value, its error and its
+    band read back from the text round to report.json's values (a text made from another reading,
+    or with the band's ends swapped, fails)."""
+    _, run_dir, _ = smoke_run
+    report = json.load(open(os.path.join(run_dir, "report.json")))
+    records = [rec for _, _, rec in _records(report)]
+    for rec in records:
+        _check_text(rec)
+    assert len(records) > 40
 
 
 def test_titles_and_report_come_from_report_json(smoke_run):

@@ -89,3 +89,42 @@ def test_report_lists_what_was_not_drawn(tmp_path):
     report = {**_report(tmp_path), "not drawn": ["fig99: ValueError: boom"]}
     text = write_report(tmp_path, report).read_text()
     assert "Not drawn" in text and "fig99: ValueError: boom" in text
+
+
+def test_no_report_shows_nan_a_missing_number_is_null_with_its_reason(tmp_path):
+    """Where a store holds no alpha (no boundary of B) or no standard error (a fit through two shifts,
+    as on every grid under 48 cells a side), report.json records null with the reason and
+    report.html prints the reason: neither writes NaN as a number."""
+    import json
+
+    import numpy as np
+    import xarray as xr
+
+    from pipeline.figures import show
+    from pipeline.figures.metrics import ALPHA_MISSING, ALPHA_NO_ERROR
+    from pipeline.tasks.figures import _record
+    from pipeline.tasks.report_numbers import per_gamma_numbers
+
+    def metrics(alpha):
+        data = {"alpha": alpha, "alpha_stderr": np.nan, "area_D": 0.0131, "area_D_err": 1.6e-4}
+        data |= {"area_B": 9.8e-4, "area_B_err": np.nan}
+        return xr.Dataset(
+            {k: ((), v) for k, v in data.items()}, attrs={"stage": "metrics", "frame": "rotated"}
+        )
+
+    rows = {}
+    for gamma, ds in ((0.011, metrics(0.376)), (0.016, metrics(np.nan))):
+        numbers = {k: n for k, n in per_gamma_numbers(gamma).items() if n.need.stage == "metrics"}
+        rows[f"{gamma:g}"] = {k: _record(n, show(n, {n.need: ds}), "m.zarr", ds) for k, n in numbers.items()}
+    write_json(tmp_path, {"figures": [], "per gamma": rows, "crisis": {}, "not drawn": []})
+    raw = (tmp_path / "report.json").read_text()
+    page = write_report(tmp_path, read_json(tmp_path)).read_text()
+    for text in (raw, page):
+        assert not re.search(r"\bnan\b", text, flags=re.I)
+    report = json.loads(raw)["per gamma"]
+    alpha = report["0.011"]["alpha"]
+    assert alpha["value"] == 0.376 and alpha["error"] is None and alpha["reason"] == ALPHA_NO_ERROR
+    assert report["0.016"]["alpha"]["value"] is None and report["0.016"]["alpha"]["reason"] == ALPHA_MISSING
+    assert report["0.011"]["area D"]["reason"] is None  # a number with its error gives no reason
+    assert report["0.011"]["area B"]["reason"] and report["0.011"]["area B"]["error"] is None
+    assert f"0.376 ({ALPHA_NO_ERROR})" in page and f"none ({ALPHA_MISSING})" in page

@@ -5,6 +5,11 @@
 ``draw(data, shown) -> Figure`` where ``data`` maps each Need to an opened ``xarray.Dataset`` and
 ``shown`` each number's key to its :class:`Shown`. ``save(fig, outdir, name)`` writes PNG and PDF.
 
+Modules: :mod:`.base` the spec types and saving, :mod:`.style` the labels, colours and marker
+sizes, :mod:`.stores` reading the stores, :mod:`.categorical` the categorical maps (D, B, S^-n(D),
+step classes, fall causes), :mod:`.panels` the panel and inset helpers; then one module per group
+of figures, listed in :mod:`.registry`.
+
 Variables read, per store (beyond docs/data.md where it is silent):
 
 - ``steps`` (grids "section", "rotated", "fig07", "zoom_fig05a", "zoom_fig05b", "zoom_fig07"): 1-D

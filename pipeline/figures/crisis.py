@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import FigureSpec, Need, Number, attr_list, letter, new_figure, scalar
+from .base import FigureSpec, Need, Number, new_figure
+from .panels import dot_handle, letter
+from .stores import attr_list, scalar
 
 SWEEP = Need("sweep", None, None)
 GAMMA_C = Number(
@@ -36,6 +38,9 @@ EXPONENT = Number(
     note="least squares, log-log",
     fmt=".3g",
 )
+
+
+DOT_SIZE = 4.0  # points^2 of the bifurcation diagram's dots (2 points across), its legend marker's too
 
 
 def _gamma_limits(ax, g):
@@ -65,12 +70,13 @@ def bifurcation(data, shown):
     fig = new_figure(7.5, 4.8)
     ax = fig.subplots()
     ok = np.isfinite(th)
-    ax.scatter(gg[ok], th[ok], s=1.5, c="k", linewidths=0, label="attractor")
+    ax.scatter(gg[ok], th[ok], s=DOT_SIZE, c="k", linewidths=0)
     _mark_crisis(ax, ds, shown)
     _gamma_limits(ax, g)
     ax.set_xlabel(r"$\gamma$")
     ax.set_ylabel(r"$\theta_1$ on the attractor (start of step)")
-    ax.legend(loc="upper left", fontsize=8, markerscale=8)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[dot_handle(DOT_SIZE, "attractor"), *handles], loc="upper left", fontsize=8)
     ax.set_title("bifurcation diagram: period-doubling cascade and boundary crisis", fontsize=10)
     return fig
 

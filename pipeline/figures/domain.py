@@ -10,29 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.patches import FancyArrowPatch
+from matplotlib.ticker import MaxNLocator
 
+from walker.frames import to_frame
 from walker.paper import GAMMA_MAIN
 
-from .base import (
-    COLOR_B,
-    COLOR_BOX,
-    COLOR_D,
-    FigureSpec,
-    Need,
-    Number,
-    draw_attractor,
-    draw_regions,
-    draw_wcs,
-    frame_of,
-    grid_window,
-    letter,
-    new_figure,
-    set_window,
-    steps_layers,
-    to_frame,
-    zoom_box,
-    zoom_panel,
-)
+from .base import FigureSpec, Need, Number, new_figure
+from .categorical import categorical_map, draw_regions, steps_layers
+from .panels import draw_attractor, draw_wcs, letter, scale_bar, set_window, zoom_box, zoom_panel
+from .stores import frame_of, grid_window
+from .style import COLOR_B, COLOR_BOX, COLOR_CONTACT, COLOR_D
 
 FIG08_GAMMAS = (0.016, 0.0178, 0.019)
 FIG13_GAMMAS = (0.0187, 0.01903)
@@ -171,7 +158,7 @@ def _contact_spec(name, gamma, letter_, caption):
             (float(cx), float(cy)),
             arrowstyle="-|>",
             mutation_scale=14,
-            color="red",
+            color=COLOR_CONTACT,
             lw=1.6,
             zorder=8,
         )
@@ -190,28 +177,18 @@ def _contact_spec(name, gamma, letter_, caption):
 
 
 def _contact_inset(ax, c, attractor, contact, outside):
-    """A magnified view of the contact point (upper right): B on the finest local grid of the
-    measurement, the attractor samples there, the closest sample and the point found outside B."""
-    from matplotlib.colors import ListedColormap
-
+    """A magnified view of the contact point (upper left): B on the finest local grid of the
+    measurement, the attractor samples there, the closest sample and the point found outside B;
+    ticks in the main panel's coordinates and a scale bar give its size."""
     ins = ax.inset_axes([0.04, 0.58, 0.38, 0.38])
     lx, ly = np.asarray(c["local_x"].values), np.asarray(c["local_y"].values)
     if lx.size > 1:
         hx, hy = 0.5 * (lx[1] - lx[0]), 0.5 * (ly[1] - ly[0])
         ex, ey = np.r_[lx - hx, lx[-1] + hx], np.r_[ly - hy, ly[-1] + hy]
-        gx, gy = np.meshgrid(ex, ey)
-        u, v = to_frame(gx, gy, "rotated")
-        mask = np.asarray(c["local_in_basin"].values, dtype=float)
-        ins.pcolormesh(
-            u,
-            v,
-            mask,
-            cmap=ListedColormap([COLOR_D, COLOR_B]),
-            vmin=0,
-            vmax=1,
-            shading="flat",
-            rasterized=True,
-        )
+        # the local grid is uniform in the section frame: its cells are quadrilaterals here
+        u, v = to_frame(*np.meshgrid(ex, ey), "rotated")
+        inside_b = np.asarray(c["local_in_basin"].values, dtype=bool)
+        categorical_map(ins, inside_b.astype(np.int8), [COLOR_D, COLOR_B], mesh=(u, v))
         ins.set_xlim(float(u.min()), float(u.max()))
         ins.set_ylim(float(v.min()), float(v.max()))
     au, av = to_frame(attractor["theta1"].values, attractor["dtheta1"].values, "rotated")
@@ -219,24 +196,18 @@ def _contact_inset(ax, c, attractor, contact, outside):
     lo_v, hi_v = ins.get_ylim()
     inside = (au >= lo_u) & (au <= hi_u) & (av >= lo_v) & (av <= hi_v)
     ins.scatter(au[inside], av[inside], s=6, c="k", linewidths=0, zorder=5)
-    ins.plot(*contact, "o", mfc="none", mec="red", ms=7, mew=1.5, zorder=6)
-    ins.plot(*outside, "x", color="red", ms=7, mew=1.8, zorder=7)
-    ins.plot([contact[0], outside[0]], [contact[1], outside[1]], color="red", lw=1.0, zorder=6)
-    ins.set_xticks([])
-    ins.set_yticks([])
-    width = float(lx[-1] - lx[0]) if lx.size > 1 else float("nan")
-    ins.text(
-        0.5,
-        -0.04,
-        f"contact, magnified: {width:.2g} rad across (finest local grid)",
-        transform=ins.transAxes,
-        ha="center",
-        va="top",
-        fontsize=6.5,
-    )
+    ins.plot(*contact, "o", mfc="none", mec=COLOR_CONTACT, ms=7, mew=1.5, zorder=6)
+    ins.plot(*outside, "x", color=COLOR_CONTACT, ms=7, mew=1.8, zorder=7)
+    ins.plot([contact[0], outside[0]], [contact[1], outside[1]], color=COLOR_CONTACT, lw=1.0, zorder=6)
+    for axis, prune in ((ins.xaxis, None), (ins.yaxis, "lower")):  # clear of each other at the corner
+        axis.set_major_locator(MaxNLocator(3, prune=prune))
+        axis.get_major_formatter().set_useOffset(False)
+    ins.tick_params(labelsize=5.5, length=2, pad=1, direction="in")
+    scale_bar(ins, "rad")
+    ins.set_title("contact, magnified (finest local grid)", fontsize=6.5, pad=2)
     for sp in ins.spines.values():
-        sp.set_edgecolor("red")
-    ax.indicate_inset_zoom(ins, edgecolor="red")
+        sp.set_edgecolor(COLOR_CONTACT)
+    ax.indicate_inset_zoom(ins, edgecolor=COLOR_CONTACT)
 
 
 def _g(g):
@@ -316,7 +287,8 @@ for _letter, _gamma_ in zip("AB", FIG13_GAMMAS, strict=True):
             f"Fig. 13{_letter}. Chaotic attractor (black) against the basin B (dark red) and the domain D "
             f"for gamma = {_g(_gamma_)}, before the boundary crisis. The red arrow marks the attractor "
             "sample closest to the complement of B; the inset magnifies it on the measurement's finest "
-            "local grid, with the nearest point found outside B (red cross). The distance in the title is "
+            "local grid (ticks in the panel's coordinates, scale bar in rad), with the nearest point found "
+            "outside B (red cross). The distance in the title is "
             "measured, not gridded (walker.metrics.closest_approach: local grids of the plain rule, then "
             "bisection), over the attractor store's samples, with its error bar.",
         )

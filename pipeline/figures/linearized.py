@@ -12,23 +12,17 @@ import numpy as np
 
 from walker.paper import GAMMA_MAIN
 
-from .base import (
-    AXIS_LABELS,
-    FigureSpec,
-    Need,
-    Number,
-    draw_regions,
-    grid_array,
-    grid_extent,
-    letter,
-    new_figure,
-)
+from .base import FigureSpec, Need, Number, new_figure
+from .categorical import draw_regions
+from .panels import letter
+from .stores import grid_array, grid_extent
+from .style import AXIS_LABELS, COLOR_D
 
 LIN = Need("linearized", GAMMA_MAIN, None)
 PRE = Need("preimage", GAMMA_MAIN, "preimage")
 GAMMA_LIN = Number("slope gamma", LIN, "attr:gamma", "rad", fmt="g")
 GAMMA_PRE = Number("slope gamma", PRE, "attr:gamma", "rad", fmt="g")
-COLOR_PRE = "#f6b3b3"
+COLOR_PRE = COLOR_D  # T^-1(D) in D's colour
 COLOR_PQ = "#1f3fbf"
 COLOR_IMG = "#9b0d0d"
 

@@ -4,24 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import colormaps
-from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
 from walker.paper import GAMMA_MAIN
 
-from .base import (
-    FigureSpec,
-    Need,
-    Number,
-    draw_wcs,
-    fall_codes,
-    grid_array,
-    grid_extent,
-    grid_window,
-    n_max_of,
-    new_figure,
-    set_window,
-)
+from .base import FigureSpec, Need, Number, new_figure
+from .categorical import categorical_map
+from .panels import draw_wcs, set_window
+from .stores import fall_codes, grid_array, grid_extent, grid_window, n_max_of
 
 FALL_COLORS = {
     0: "#9b0d0d",  # still walking at n_max
@@ -53,26 +43,16 @@ def steps_map(data, shown):
     steps = grid_array(ds, "steps")
     n_max = n_max_of(ds)
     classes = step_classes(n_max)
-    edges = np.array([a for a, _ in classes] + [n_max + 1], dtype=float) - 0.5
+    # each cell's class: the last class whose first count it reaches
+    index = np.searchsorted([a for a, _ in classes], steps, side="right") - 1
     base = colormaps["turbo"]
     middle = [base(0.08 + 0.84 * k / max(len(classes) - 3, 1)) for k in range(len(classes) - 2)]
-    cmap = ListedColormap(["white", *middle, "#3b0000"])
-    norm = BoundaryNorm(edges, cmap.N)
     fig = new_figure(7.2, 5.0)
     ax = fig.subplots()
-    im = ax.imshow(
-        steps,
-        origin="lower",
-        extent=grid_extent(ds),
-        cmap=cmap,
-        norm=norm,
-        interpolation="nearest",
-        aspect="auto",
-    )
+    im = categorical_map(ax, index, ["white", *middle, "#3b0000"], extent=grid_extent(ds))
     line = draw_wcs(ax, data[man], "rotated")
     set_window(ax, grid_window(ds), "rotated")
-    centres = 0.5 * (edges[:-1] + edges[1:])
-    cb = fig.colorbar(im, ax=ax, ticks=centres, spacing="uniform")
+    cb = fig.colorbar(im, ax=ax, ticks=np.arange(len(classes)), spacing="uniform")
     cb.ax.set_yticklabels([str(a) if a == b else f"{a}-{b}" for a, b in classes], fontsize=8)
     cb.set_label(rf"steps before falling (capped at $n_{{max}}={n_max}$); $S^{{-n}}(D)$ = steps $\geq n+1$")
     ax.legend(handles=[line], loc="lower left", fontsize=9)
@@ -87,22 +67,10 @@ def fall_map(data, shown):
     fall = grid_array(ds, "fall").astype(int)
     meanings = fall_codes(ds)
     codes = sorted(set(meanings) | set(np.unique(fall).tolist()))
-    index = {c: i for i, c in enumerate(codes)}
-    img = np.vectorize(index.get, otypes=[int])(fall)
-    colors = [FALL_COLORS.get(c, "#444444") for c in codes]
-    cmap = ListedColormap(colors)
-    norm = BoundaryNorm(np.arange(-0.5, len(codes) + 0.5), cmap.N)
+    index = np.searchsorted(codes, fall)  # codes holds every code present, sorted
     fig = new_figure(7.0, 6.2)
     ax = fig.subplots()
-    ax.imshow(
-        img,
-        origin="lower",
-        extent=grid_extent(ds),
-        cmap=cmap,
-        norm=norm,
-        interpolation="nearest",
-        aspect="auto",
-    )
+    categorical_map(ax, index, [FALL_COLORS.get(c, "#444444") for c in codes], extent=grid_extent(ds))
     set_window(ax, grid_window(ds), "rotated")
     n_max = n_max_of(ds)
     handles = []

@@ -13,7 +13,8 @@ from matplotlib.lines import Line2D
 
 from walker.paper import GAMMA_MAIN
 
-from .base import AXIS_LABELS, FigureSpec, Need, Number, new_figure
+from .base import FigureSpec, Need, Number, new_figure
+from .style import AXIS_LABELS
 
 COLOR_WS = "#1a9b3a"
 COLOR_WU = "#c0392b"

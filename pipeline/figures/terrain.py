@@ -13,26 +13,38 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 from matplotlib.colors import ListedColormap, LogNorm
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-from .base import (
-    COLOR_B,
-    COLOR_D,
-    FigureSpec,
-    Need,
-    Number,
-    draw_regions,
-    grid_array,
-    grid_extent,
-    grid_window,
-    letter,
-    new_figure,
-    set_window,
-    to_frame,
-)
+from walker.frames import to_frame
+
+from .base import FigureSpec, Need, Number, new_figure
+from .categorical import draw_regions, steps_layers
+from .panels import letter, set_window
+from .stores import axis_values, grid_array, grid_extent, grid_window
+from .style import COLOR_B, LABEL_B, LABEL_D
 
 __all__ = ["terrain_specs"]
 
+COLOR_B_ON_DARK = "cyan"  # B's outline over panel A's dark colours
+COLOR_D_LINE = "#d45f5f"  # D's outline: D's light red, darkened to show as a line
 MASS = 0.999  # the quasi-stationary density is drawn on the cells that hold this much of it
+
+
+def _outline(ax, st, mask, color, ls, label):
+    """The boundary of ``mask`` (a ``(y, x)`` bool array of the steps store ``st``) as a contour
+    through its cell centres; returns the legend handle."""
+    x, y = axis_values(st)
+    ax.contour(
+        np.sort(x),
+        np.sort(y),
+        np.asarray(mask, dtype=float),
+        levels=[0.5],
+        colors=color,
+        linewidths=1.0,
+        linestyles=ls,
+    )
+    return Line2D([], [], color=color, lw=1.0, ls=ls, label=label)
 
 
 def _colors(n):
@@ -142,53 +154,51 @@ def _map(gamma):
             interpolation="nearest",
         )
         fig.colorbar(im, ax=ax, label="mean steps to fall")
-        basin = grid_array(st, "in_basin").astype(float)
-        x0, x1, y0, y1 = grid_extent(st)
-        ax.contour(
-            np.linspace(x0, x1, basin.shape[1]),
-            np.linspace(y0, y1, basin.shape[0]),
-            basin,
-            levels=[0.5],
-            colors="cyan",
-            linewidths=0.8,
+        b_line = _outline(
+            ax, st, grid_array(st, "in_basin"), COLOR_B_ON_DARK, "-", r"$B$ (deterministic basin)"
         )
         set_window(ax, grid_window(ds), ds.attrs["frame"])
+        none = Patch(facecolor="white", edgecolor="0.5", lw=0.6, label="no step taken by any walker")
+        ax.legend(handles=[none, b_line], loc="lower left", fontsize=8, framealpha=0.9)
         ax.set_title(
-            rf"mean steps to fall, $\sigma$ = {shown['sigma'].text}, {shown['walkers'].text} walkers a point; $B$ outlined",
+            rf"mean steps to fall, $\sigma$ = {shown['sigma'].text}, {shown['walkers'].text} walkers a point",
             fontsize=9,
         )
         letter(ax, "A")
-        draw_regions(
-            ax2,
-            st,
-            [
-                (grid_array(st, "steps") >= 1, COLOR_D, "D"),
-                (grid_array(st, "in_basin").astype(bool), COLOR_B, "B"),
-            ],
-        )
-        p = grid_array(ds, "p_survive")
+        p = grid_array(ds, "p_survive").astype(float)
+        # the probability is the picture: every cell in the colour of its P; P = 0 (every walker fell,
+        # most of the window) white like the background of the other maps, named in the legend
+        cmap = colormaps["viridis"].with_extremes(bad="white")
         im2 = ax2.imshow(
             np.where(p > 0, p, np.nan),
             origin="lower",
             extent=grid_extent(ds),
             aspect="auto",
-            cmap="viridis",
+            cmap=cmap,
             vmin=0,
             vmax=1,
-            alpha=0.85,
             interpolation="nearest",
         )
-        fig.colorbar(im2, ax=ax2, label=f"P(at least {shown['survive'].text} steps)")
+        fig.colorbar(im2, ax=ax2, label=f"P(at least {shown['survive'].text} steps) on rough ground")
+        handles = [
+            Patch(facecolor="white", edgecolor="0.5", lw=0.6, label="P = 0: every walker fell"),
+            _outline(
+                ax2, st, grid_array(st, "steps") >= 1, COLOR_D_LINE, "--", rf"{LABEL_D} (deterministic)"
+            ),
+            _outline(ax2, st, grid_array(st, "in_basin"), COLOR_B, "-", rf"{LABEL_B} (deterministic)"),
+        ]
         set_window(ax2, grid_window(st), st.attrs["frame"])
-        ax2.set_title(rf"survival probability over $D$ and $B$ ($\gamma = {gamma:g}$)", fontsize=9)
+        ax2.legend(handles=handles, loc="lower left", fontsize=8, framealpha=0.9)
+        ax2.set_title(rf"survival probability ($\gamma = {gamma:g}$), $D$ and $B$ outlined", fontsize=9)
         letter(ax2, "B")
         return fig
 
     caption = (
         f"Rough terrain at gamma = {gamma:g}: A, the mean steps to fall from every point of the window (log "
         "colour scale) with the deterministic basin B outlined (cyan); B, the probability of surviving "
-        "terrain.map_survive steps over D (light red) and B (dark red) -- the deterministic basin is where "
-        "the walker lasts, and on rough ground only a core of it does."
+        "terrain.map_survive steps from every point of the window (colour scale 0 to 1; white: no walker "
+        "survived), with the deterministic domain D (dashed) and basin B (solid dark red) outlined -- the "
+        "deterministic basin is where the walker lasts, and on rough ground only a core of it does."
     )
     return FigureSpec(f"terrain_map_gamma{gamma:g}", caption, (tmap, steps), draw, numbers)
 
@@ -206,14 +216,7 @@ def _qsd(gamma, k, sigma):
         frame = st.attrs["frame"]
         fig = new_figure(7.2, 5.4)
         ax = fig.subplots()
-        draw_regions(
-            ax,
-            st,
-            [
-                (grid_array(st, "steps") >= 1, COLOR_D, "D"),
-                (grid_array(st, "in_basin").astype(bool), COLOR_B, "B"),
-            ],
-        )
+        regions = draw_regions(ax, st, steps_layers(st, ("D", "B")))
         q = np.asarray(ds["qsd"].values[k])
         ok = np.isfinite(q) & (q > 0)
         x, y = to_frame(ds["qsd_theta1"].values[k][ok], ds["qsd_dtheta1"].values[k][ok], frame)
@@ -230,6 +233,7 @@ def _qsd(gamma, k, sigma):
             sc, ax=ax, label=f"quasi-stationary density (per unit area; cells holding {MASS:.1%} of it)"
         )
         set_window(ax, grid_window(st), frame)
+        ax.legend(handles=regions, loc="upper left", fontsize=8, framealpha=0.9)  # outside D: empty
         ax.set_title(
             rf"$\gamma = {gamma:g}$, $\sigma$ = {shown['sigma'].text}: quasi-stationary density; "
             rf"$\lambda_2$ = {shown['lambda2'].text}, $1/(1-\lambda_2)$ = {shown['relaxation'].text}",

@@ -4,7 +4,7 @@ and closest approach, each from the store of the grid the figures draw) and the 
 from __future__ import annotations
 
 from ..figures import Need, Number
-from ..figures.metrics import METRICS_GAMMAS
+from ..figures.metrics import METRICS_GAMMAS, alpha_number
 
 __all__ = ["REPORT_GAMMAS", "per_gamma_numbers", "crisis_numbers"]
 
@@ -34,14 +34,7 @@ def per_gamma_numbers(gamma: float) -> dict:
             error="var:area_B_err",
             note="+- |A_h - A_2h|",
         ),
-        "alpha": Number(
-            "uncertainty exponent of B's boundary",
-            metrics,
-            "var:alpha",
-            "1",
-            error="var:alpha_stderr",
-            fmt=".3f",
-        ),
+        "alpha": alpha_number(metrics),
         "period": Number("period of the attractor (0: not periodic)", att, "attr:period", "1", fmt="d"),
         "Lyapunov": Number("largest Lyapunov exponent", att, "attr:lyapunov", "1/step", fmt=".3g"),
         "multipliers": Number("multipliers of the periodic orbit", att, "complex:multipliers", fmt=".4g"),
