@@ -9,11 +9,13 @@ with the date, the machine and the command):
 
 - ``walker.stride`` (the single-point kernel, one core): strides per second over the points that need
   integration, and microseconds per full stride (points that take a step);
-- scipy ``solve_ivp`` (DOP853, rtol = atol = 1e-10 by default, events) on a subset, scaled per
-  stride; the ratio; and the disagreement with walker on that subset;
+- the tests' scipy reference (``tests/reference.py``: ``solve_ivp`` DOP853 on the paper's equations,
+  rtol = atol = 1e-10 by default, scipy's own step control) on a subset, scaled per stride; the
+  ratio; and the disagreement with walker on that subset (fall codes included);
 - ``count_steps_serial`` (one core) with the lane engine (``kernel="lanes"``), the single-point
-  kernel (``kernel="scalar"``) and the single-point kernel as it was at ``--baseline-ref`` (default:
-  the merge base with ``main``, extracted with ``git archive``), measured side by side (alternating,
+  kernel (``kernel="scalar"``) and both kernels as they were at ``--baseline-ref`` (default: the
+  merge base with ``main``, extracted with ``git archive``; the single-point kernel alone where that
+  commit has no lanes), measured side by side (alternating,
   best of ``--repeats``): microseconds per full stride on points of the basin (every stride is a full
   step: ``n_max`` each, no capture) and per stride integrated on a window sample; the ratios (target
   >= 2x, <= 4 us);
@@ -30,78 +32,31 @@ time; the 1- vs 2-thread comparison needs wall time.
 from __future__ import annotations
 
 import argparse
-import datetime
+import inspect
 import math
 import os
-import platform
-import re
-import shlex
 import sys
 import time
 
 import numba
 import numpy as np
-from scipy.integrate import solve_ivp
+from _report import markdown_table, write_section
 
 import walker
-from walker import FALL_BACKWARD, FALL_CONTACT_AWAY, FALL_HIP_GROUND, FALL_INVALID, FALL_NONE, FALL_TIMEOUT
+from walker import FALL_BACKWARD, FALL_INVALID, FALL_NONE
+from walker.paper import GAMMA_MAIN as GAMMA
+from walker.paper import ROTATED_WINDOW
 
-GAMMA = 0.011
-T_MAX = 60.0
-
-
-def _rhs(t, s, gamma):
-    th1, d1, th2, d2 = s
-    dd1 = math.sin(th1 - gamma)
-    return [d1, dd1, d2, dd1 + (d1 * d1 - math.cos(th1 - gamma)) * math.sin(th2)]
+# The scipy side is the tests' independent reference (tests/reference.py): one model of the walker
+# in scipy, the one the tests check the kernel against.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
+from reference import ref_stride  # noqa: E402
 
 
-def _ev_mid(t, s, gamma):
-    return s[0]
-
-
-def _ev_turn(t, s, gamma):
-    return s[1]
-
-
-def _ev_contact(t, s, gamma):
-    return 2.0 * s[0] - s[2]
-
-
-def _ev_hip(t, s, gamma):
-    return s[0] + 0.5 * math.pi
-
-
-_ev_mid.terminal, _ev_mid.direction = True, -1
-_ev_turn.terminal, _ev_turn.direction = True, 1
-_ev_contact.terminal, _ev_contact.direction = True, -1
-_ev_hip.terminal, _ev_hip.direction = True, -1
-
-
-def scipy_stride(theta1, dtheta1, gamma, rtol=1e-10):
-    """S with solve_ivp as one would write it: phase 1 to theta1 = 0 (no heelstrike is admissible
-    before), phase 2 with terminal events for the heelstrike and the hip reaching the ground."""
-    if theta1 <= 0.0:
-        return math.nan, math.nan, 0.0, FALL_INVALID
-    if walker.integrate.falls_backward(theta1, dtheta1, gamma):
-        return math.nan, math.nan, 0.0, FALL_BACKWARD
-    s0 = [theta1, dtheta1, 2.0 * theta1, (1.0 - math.cos(2.0 * theta1)) * dtheta1]
-    kw = dict(method="DOP853", rtol=rtol, atol=rtol, args=(gamma,))
-    r1 = solve_ivp(_rhs, (0.0, T_MAX), s0, events=[_ev_mid, _ev_turn], **kw)
-    if r1.t_events[1].size:
-        return math.nan, math.nan, float(r1.t_events[1][0]), FALL_BACKWARD
-    if not r1.t_events[0].size:
-        return math.nan, math.nan, T_MAX, FALL_TIMEOUT
-    t1 = float(r1.t_events[0][0])
-    r2 = solve_ivp(_rhs, (t1, T_MAX), r1.y_events[0][0], events=[_ev_contact, _ev_hip], **kw)
-    if r2.t_events[0].size:
-        s = r2.y_events[0][0]
-        c = math.cos(2.0 * s[0])
-        return -s[0], c * s[1], float(r2.t_events[0][0]), FALL_NONE
-    if r2.t_events[1].size:
-        # whether the foot touched the slope moving away is not tracked here: count it as one code
-        return math.nan, math.nan, float(r2.t_events[1][0]), FALL_HIP_GROUND
-    return math.nan, math.nan, T_MAX, FALL_TIMEOUT
+def scipy_stride(theta1, dtheta1, gamma, rtol):
+    """S by the reference at ``rtol = atol``, with scipy's own step control (no bound on the step,
+    as one would write it for speed; the tests bound it for the grazes)."""
+    return ref_stride(theta1, dtheta1, gamma, rtol=rtol, atol=rtol, max_step=math.inf)
 
 
 def _strides(steps, fall):
@@ -154,32 +109,6 @@ def _baseline_walker(ref):
     return importlib.import_module("walker_base"), base[:8]
 
 
-def _cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
-def _write_section(path, text):
-    begin, end = "<!-- stride:begin -->", "<!-- stride:end -->"
-    block = f"{begin}\n{text.rstrip()}\n{end}\n"
-    old = ""
-    if os.path.exists(path):
-        with open(path) as f:
-            old = f.read()
-    if begin in old and end in old:
-        new = re.sub(re.escape(begin) + ".*?" + re.escape(end) + "\n?", lambda _: block, old, flags=re.S)
-    else:
-        new = (old.rstrip() + "\n\n" if old.strip() else "# Benchmarks\n\n") + block
-    with open(path, "w") as f:
-        f.write(new)
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--points", type=int, default=2000)
@@ -206,7 +135,8 @@ def main(argv=None):
             rows.append((key, value))
 
     rng = np.random.default_rng(a.seed)
-    th, dth = walker.from_rotated(rng.uniform(-0.04, 0.02, a.points), rng.uniform(0.2, 1.0, a.points))
+    (u_lo, u_hi), (v_lo, v_hi) = ROTATED_WINDOW
+    th, dth = walker.from_rotated(rng.uniform(u_lo, u_hi, a.points), rng.uniform(v_lo, v_hi, a.points))
     out(f"{a.points} random points of the rotated window, gamma = {GAMMA}; numba {numba.__version__}")
 
     # Warm-up: compile (or load from the cache) every kernel used below.
@@ -245,30 +175,26 @@ def main(argv=None):
     rate_sp = m / t_sp
     k1, k2, kt, kf = walker.stride(ti[sub], dti[sub], GAMMA)
     sf = sp[:, 3].astype(int)
-    # scipy does not separate FALL_CONTACT_AWAY from FALL_HIP_GROUND (see scipy_stride)
-    kf_cmp = np.where(kf == FALL_CONTACT_AWAY, FALL_HIP_GROUND, kf)
     both = (kf == FALL_NONE) & (sf == FALL_NONE)
     ds = max(np.abs(k1[both] - sp[both, 0]).max(initial=0.0), np.abs(k2[both] - sp[both, 1]).max(initial=0.0))
     dt = np.abs(kt - sp[:, 2]).max()
-    out(
-        f"\nscipy solve_ivp (DOP853, rtol = atol = {a.scipy_rtol:g}, events), {m} integrating points, scaled:"
-    )
+    out(f"\nscipy reference (DOP853, rtol = atol = {a.scipy_rtol:g}), {m} integrating points, scaled:")
     out(f"  {rate_sp:12.1f} strides/s  ({1e6 / rate_sp:.0f} us per stride)")
     out(
         f"  walker.stride / scipy per core: {rate_int / rate_sp:.0f}x  (target >= 300x)",
-        f"walker.stride / scipy solve_ivp (rtol {a.scipy_rtol:g}) per core",
+        f"walker.stride / scipy reference (rtol {a.scipy_rtol:g}) per core",
         f"{rate_int / rate_sp:.0f}x",
     )
     out(
         f"  disagreement on those {m}: max |dS| = {ds:.1e}, max |d step time| = {dt:.1e}, "
-        f"classification mismatches = {int((kf_cmp != sf).sum())}"
+        f"classification mismatches = {int((kf != sf).sum())}"
     )
 
     # count_steps: lanes against the single-point kernel, one core, side by side; and against the
     # single-point kernel as it was before the lanes (the branch point with --baseline-ref).
     base = _baseline_walker(a.baseline_ref)
     cth, cdth = walker.from_rotated(
-        rng.uniform(-0.04, 0.02, a.count_points), rng.uniform(0.2, 1.0, a.count_points)
+        rng.uniform(u_lo, u_hi, a.count_points), rng.uniform(v_lo, v_hi, a.count_points)
     )
     steps, _, _, cfall = walker.count_steps(cth, cdth, GAMMA, a.n_max)
     total = _strides(steps, cfall)
@@ -281,7 +207,13 @@ def main(argv=None):
     }
     if base is not None:
         base_mod, base_name = base
-        kernels[f"single-point at {base_name}"] = lambda *x: base_mod.count_steps_serial(*x)
+        if "kernel" in inspect.signature(base_mod.count_steps_serial).parameters:  # lanes there too
+            kernels[f"lanes at {base_name}"] = lambda *x: base_mod.count_steps_serial(*x)
+            kernels[f"single-point at {base_name}"] = lambda *x: base_mod.count_steps_serial(
+                *x, kernel="scalar"
+            )
+        else:
+            kernels[f"single-point at {base_name}"] = lambda *x: base_mod.count_steps_serial(*x)
     for fn in kernels.values():
         fn(bth[:4], bdth[:4], GAMMA, 2)  # compile or load
     fns = {}
@@ -372,27 +304,13 @@ def main(argv=None):
     out("\n(times are the best of a few interleaved repeats on a shared machine: ratios are what counts)")
 
     if not a.no_write:
-        cmd = "python benchmarks/stride.py" + "".join(
-            " " + shlex.quote(x) for x in (sys.argv[1:] if argv is None else argv)
+        body = (
+            f"gamma = {GAMMA}, n_max = {a.n_max}; best of {a.repeats} interleaved repeats; one-thread "
+            "timings are the thread's CPU time, the thread scaling wall time; numpy "
+            f"{np.__version__}; load average at the end {', '.join(f'{x:.1f}' for x in os.getloadavg())} "
+            "(a shared machine).\n\n" + markdown_table(("quantity", "value"), rows)
         )
-        text = [
-            "## Stride kernel (`benchmarks/stride.py`)",
-            "",
-            f"- date: {datetime.date.today().isoformat()}",
-            f"- machine: {platform.platform()}; {_cpu_model()}; {os.cpu_count()} cores; "
-            f"numba {numba.__version__}, numpy {np.__version__}; load average at the end "
-            f"{', '.join(f'{x:.1f}' for x in os.getloadavg())} (a shared machine)",
-            f"- command: `{cmd}`",
-            f"- gamma = {GAMMA}, n_max = {a.n_max}; best of {a.repeats} interleaved repeats; one-thread "
-            "timings are the thread's CPU time, the thread scaling wall time",
-            "",
-            "| quantity | value |",
-            "| --- | --- |",
-            *[f"| {k} | {v} |" for k, v in rows],
-        ]
-        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "benchmarks.md")
-        _write_section(os.path.normpath(path), "\n".join(text))
-        print(f"wrote {os.path.normpath(path)}")
+        print("wrote", write_section("stride", "Stride kernel (`benchmarks/stride.py`)", body))
 
 
 if __name__ == "__main__":

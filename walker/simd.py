@@ -12,6 +12,13 @@ interleaved partial sums of the recurrences, fused multiply-adds of ``fastmath={
 recurrences only, unfused Horner schemes), so the results are the same bit for bit. Accumulators
 live in stack arrays (:func:`_stack`): memory LLVM knows to alias nothing else, which is what lets it
 keep them in registers and vectorize the lane loops over arrays it cannot prove apart.
+
+Two things about arrays that the inner loops pay for: the rows of a lane workspace are taken as arrays
+of a shape known at compile time (:func:`_plane`), so that LLVM addresses them with constant offsets
+(with the workspace's run-time strides the recurrences' loop spends as many instructions on addresses
+and spilled pointers as on arithmetic); and views are made without a reference to their memory
+(:func:`_view`), since numba counts the references of every view, and of every array argument of a
+call, with atomic operations.
 """
 
 from __future__ import annotations
@@ -20,19 +27,23 @@ import math
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
+from numba.np.arrayobj import populate_array
 from numba.np.numpy_support import carray
 
+from ._jit import njit
 from .events import NEWTON_MAX, secant_start
-from .integrate import _C, _CY, _FM, _S, _SY, _V, _W, _X, _Y, WS_COLS, WS_ROWS
+from .integrate import _C, _CY, _FM, _G, _H_MIN, _S, _SY, _V, _W, _X, _Y, WS_COLS, WS_ROWS
 
 __all__ = [
     "LANES",
     "POOL_ROWS",
     "lane_taylor",
+    "lane_step_size",
     "lane_advance",
+    "lane_heel_prepare",
     "lane_refine",
     "lane_value",
     "aligned_workspace",
@@ -46,10 +57,16 @@ LANES = 8
 _LX, _LV, _LY, _LW, _LT, _LG, _LTH, _LDTH, _LH, _LXE, _LVE, _LYE, _LWE = range(13)
 _NROWS = 13
 
+# Rows of lane_heel_prepare's results (shape (_NEV, LANES)).
+_VTS, _VX0, _VSL, _VGE, _VFAST = range(5)
+_NEV = 5
+
 _TAYLOR_STACK = 20 * LANES
 _HORNER_STACK = 4 * LANES
 _REFINE_STACK = 8 * LANES
 _POLY2_STACK = 2 * LANES
+_STEP_STACK = 5 * LANES
+_PREP_STACK = 12 * LANES
 # Rows of a pool of polynomials for lane_refine: the largest degree (MAX_ORDER + 1) rounded up to
 # whole blocks of 8 Horner steps; the rows above a polynomial's degree stay zero.
 POOL_ROWS = ((WS_COLS + 7) // 8) * 8
@@ -69,6 +86,64 @@ def _stack(typingctx, n):
     return types.CPointer(types.float64)(n), codegen
 
 
+def _row_start(context, builder, aty, a, ity, i):
+    # The array struct of a (a C-contiguous array of type aty), its shape and strides, and the address
+    # of a[i]'s first element.
+    arr = context.make_array(aty)(context, builder, a)
+    shape = cgutils.unpack_tuple(builder, arr.shape, aty.ndim)
+    strides = cgutils.unpack_tuple(builder, arr.strides, aty.ndim)
+    inner = shape[1]
+    for d in shape[2:]:
+        inner = builder.mul(inner, d)
+    idx = context.cast(builder, i, ity, types.intp)
+    return arr, shape, strides, builder.gep(arr.data, [builder.mul(idx, inner)])
+
+
+def _c_array_of_rows(a, i):
+    return isinstance(a, types.Array) and a.layout == "C" and a.ndim >= 2 and isinstance(i, types.Integer)
+
+
+@intrinsic
+def _view(typingctx, a, i):
+    """``a[i]`` of a C-contiguous array ``a`` without a reference to ``a``'s memory (no meminfo): numba
+    counts the references of every view it makes, with atomic operations, which in the engine's inner
+    loops cost more than the work on the view. Valid while ``a`` lives (the caller holds it)."""
+    if not _c_array_of_rows(a, i):
+        return None
+    rty = types.Array(a.dtype, a.ndim - 1, "C")
+
+    def codegen(context, builder, signature, args):
+        arr, shape, strides, data = _row_start(context, builder, a, args[0], i, args[1])
+        out = context.make_array(rty)(context, builder)
+        populate_array(
+            out, data=data, shape=shape[1:], strides=strides[1:], itemsize=arr.itemsize, meminfo=None
+        )
+        return out._getvalue()
+
+    return rty(a, i), codegen
+
+
+@intrinsic
+def _row_ptr(typingctx, a, i):
+    """Pointer to the first element of ``a[i]`` (``a`` a C-contiguous float64 array)."""
+    if not (_c_array_of_rows(a, i) and a.dtype == types.float64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return _row_start(context, builder, a, args[0], i, args[1])[3]
+
+    return types.CPointer(types.float64)(a, i), codegen
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _plane(lw, r):
+    # lw[r] for a workspace of rows of shape (WS_COLS, LANES), with that shape known at compile time:
+    # constant strides, so that the inner loops address the rows with constant offsets.
+    if lw.ndim != 3 or lw.shape[1] != WS_COLS or lw.shape[2] != LANES:
+        raise ValueError("lw must be a lane workspace: rows of shape (WS_COLS, LANES)")
+    return carray(_row_ptr(lw, r), (WS_COLS, LANES))
+
+
 @njit(cache=True, nogil=True, fastmath=_FM)
 def lane_taylor(lw, ls, order):
     """:func:`walker.integrate.taylor_coefficients` for every lane at once: from the states in rows
@@ -76,14 +151,14 @@ def lane_taylor(lw, ls, order):
     fill ``lw[_X]``, ``lw[_Y]`` (shape (WS_COLS, LANES)) with the Taylor coefficients to degree
     ``order + 1``, bit for bit those of the single-point function."""
     st = carray(_stack(_TAYLOR_STACK), (20, LANES))  # 0-9: partial sums, 10: r0, 11: sin y0, 12-19: results
-    X = lw[_X]
-    Y = lw[_Y]
-    S = lw[_S]
-    C = lw[_C]
-    SY = lw[_SY]
-    CY = lw[_CY]
-    V = lw[_V]
-    W = lw[_W]
+    X = _plane(lw, _X)
+    Y = _plane(lw, _Y)
+    S = _plane(lw, _S)
+    C = _plane(lw, _C)
+    SY = _plane(lw, _SY)
+    CY = _plane(lw, _CY)
+    V = _plane(lw, _V)
+    W = _plane(lw, _W)
     for l in range(LANES):
         x = ls[_LX, l]
         v = ls[_LV, l]
@@ -178,14 +253,63 @@ def lane_taylor(lw, ls, order):
 
 
 @njit(cache=True, nogil=True)
+def lane_step_size(lw, ls, order, tol, h_max, t_max, last):
+    """:func:`walker.integrate.step_size` for every lane, clipped at ``t_max`` as the single-point
+    kernel clips it: the step size (time units) to ``ls[_LH]``, and ``last[l]`` whether the step
+    ends at ``t_max``; bit for bit the single-point kernel's values.
+
+    The same operations per lane as ``step_size``, in passes over the lanes: the first powers of all
+    lanes, then ``h ** (order - 1)`` by numba's binary powering (the same products) as vector code,
+    then the second powers where they are needed -- independent ``pow`` calls overlap, where each
+    lane's chain of two dependent ones would not. A change to ``step_size`` must be made here too
+    (tests/test_lanes.py compares the engine with the single-point kernel bit for bit)."""
+    st = carray(_stack(_STEP_STACK), (5, LANES))  # a1, a2, h, h ** (order - 1), its running square
+    X = _plane(lw, _X)
+    Y = _plane(lw, _Y)
+    for l in range(LANES):
+        st[0, l] = order * max(abs(X[order, l]), abs(Y[order, l]))
+        st[1, l] = (order + 1) * max(abs(X[order + 1, l]), abs(Y[order + 1, l]))
+    for l in range(LANES):
+        h = h_max
+        a2 = st[1, l]
+        if a2 > 0.0:
+            h = min(h, (tol / a2) ** (1.0 / order))
+        st[2, l] = h
+    for l in range(LANES):
+        st[3, l] = 1.0
+        st[4, l] = st[2, l]
+    e = order - 1
+    while e != 0:
+        if e & 1:
+            for l in range(LANES):
+                st[3, l] *= st[4, l]
+        e >>= 1
+        for l in range(LANES):
+            st[4, l] *= st[4, l]
+    for l in range(LANES):
+        h = st[2, l]
+        a1 = st[0, l]
+        if a1 > 0.0 and a1 * st[3, l] > tol:
+            h = min(h, (tol / a1) ** (1.0 / (order - 1)))
+        h = max(h, _H_MIN)
+        t = ls[_LT, l]
+        end = False
+        if t + h >= t_max:
+            h = t_max - t
+            end = True
+        ls[_LH, l] = h
+        last[l] = end
+
+
+@njit(cache=True, nogil=True)
 def lane_advance(lw, ls, n):
     """The state at the end of each lane's step: ``walker.events._poly2`` of the degree-``n``
     polynomials ``lw[_X]``, ``lw[_Y]`` at the lane's step size ``ls[_LH]`` (time units), written to rows
     ``_LXE, _LVE`` (``theta1 - gamma`` and ``theta1'``) and ``_LYE, _LWE`` (``theta2``, ``theta2'``)
     of ``ls``; unfused multiply-adds, bit for bit the single-point kernel's values."""
     acc = carray(_stack(_HORNER_STACK), (4, LANES))
-    X = lw[_X]
-    Y = lw[_Y]
+    X = _plane(lw, _X)
+    Y = _plane(lw, _Y)
     for l in range(LANES):
         acc[0, l] = X[n, l]
         acc[1, l] = 0.0
@@ -230,6 +354,96 @@ def lane_advance(lw, ls, n):
         ls[_LYE, l] = acc[2, l]
     for l in range(LANES):
         ls[_LWE, l] = acc[3, l]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def lane_heel_prepare(lw, ls, n, dt_scan, ev):
+    """The phases of :func:`walker.events.locate_heelstrike` that need no root, for every lane at
+    once, as for a step without the hip reaching the ground: ``event_begin`` and ``event_prepare``
+    (the polynomial of ``g = 2 theta1 - theta2`` to ``lw[_G]``, rows 0 to ``n``; ``b`` is the step
+    size) and the first test of ``event_scan`` from ``a = 0``. Rows of ``ev``: ``theta1`` at the
+    step's start (``_VTS``), the coefficient ``X[0]`` after the shifts (``_VX0``), the bounds on
+    ``|g'|`` and on the error of ``g`` (``_VSL``, ``_VGE``), and 1.0 where the scan from ``a = 0``
+    finds nothing without evaluating ``g`` anywhere (``_VFAST``, else 0.0). Unfused arithmetic, bit
+    for bit the scalar functions' values."""
+    # Results go through the stack and are stored row by row: one store stream per loop, which LLVM
+    # vectorizes without having to prove that rows of lw, ls and ev do not overlap.
+    st = carray(_stack(_PREP_STACK), (12, LANES))  # slope, g_err, h ** k, g (4 rows), results (5 rows)
+    X = _plane(lw, _X)
+    Y = _plane(lw, _Y)
+    G = _plane(lw, _G)
+    for l in range(LANES):
+        gam = ls[_LG, l]
+        th_start = ls[_LX, l] + gam  # event_begin: X[0] + gamma, X[0] being x
+        x0 = th_start - gam
+        g0 = 2.0 * x0 - Y[0, l]
+        g0 += 2.0 * gam
+        st[0, l] = 0.0
+        st[1, l] = abs(g0)
+        st[2, l] = 1.0
+        st[3, l] = g0
+        st[7, l] = th_start
+        st[8, l] = x0
+    for l in range(LANES):
+        G[0, l] = st[3, l]
+    k = 1
+    while k + 3 <= n:
+        # Four coefficients per pass over the lanes, as in lane_advance (so that the lane loop is
+        # vectorized, not unrolled).
+        for l in range(LANES):
+            h = ls[_LH, l]
+            slope = st[0, l]
+            g_err = st[1, l]
+            hk = st[2, l]
+            for i in range(4):
+                gk = 2.0 * X[k + i, l] - Y[k + i, l]
+                st[3 + i, l] = gk
+                slope += (k + i) * abs(gk) * hk
+                hk *= h
+                g_err += abs(gk) * hk
+            st[0, l] = slope
+            st[1, l] = g_err
+            st[2, l] = hk
+        for i in range(4):
+            for l in range(LANES):
+                G[k + i, l] = st[3 + i, l]
+        k += 4
+    while k <= n:
+        for l in range(LANES):
+            gk = 2.0 * X[k, l] - Y[k, l]
+            st[3, l] = gk
+            hk = st[2, l]
+            st[0, l] += k * abs(gk) * hk
+            hk *= ls[_LH, l]
+            st[1, l] += abs(gk) * hk
+            st[2, l] = hk
+        for l in range(LANES):
+            G[k, l] = st[3, l]
+        k += 1
+    inf = math.inf
+    for l in range(LANES):
+        slope = st[0, l]
+        g_err = st[1, l] * 8e-16
+        b = ls[_LH, l]
+        ta = 0.0
+        g0 = G[0, l]
+        # abs(x) < inf: math.isfinite(x), as a comparison (a select, not a branch)
+        ok = (g0 != 0.0) & (G[1, l] != 0.0) & (abs(slope) < inf) & (abs(g_err) < inf)
+        skip = (abs(g0) - g_err) / (slope if slope > 0.0 else 1.0) if slope > 0.0 else b - ta
+        none = (not (ta < b)) | ((skip > dt_scan) & (ta + skip >= b))
+        st[9, l] = slope
+        st[10, l] = g_err
+        st[11, l] = 1.0 if (ok & none) else 0.0
+    for l in range(LANES):
+        ev[_VTS, l] = st[7, l]
+    for l in range(LANES):
+        ev[_VX0, l] = st[8, l]
+    for l in range(LANES):
+        ev[_VSL, l] = st[9, l]
+    for l in range(LANES):
+        ev[_VGE, l] = st[10, l]
+    for l in range(LANES):
+        ev[_VFAST, l] = st[11, l]
 
 
 @njit(cache=True, nogil=True)
