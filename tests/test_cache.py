@@ -60,13 +60,11 @@ def test_gamma_and_grid_enter_the_key(cfg):
     assert stage_key("steps", _with(cfg, "integrator.t_max", 30.0)) != stage_key("steps", cfg)
 
 
-def test_code_version_hashes_walker_and_stage(tmp_path):
-    a = tmp_path / "stage_a.py"
-    a.write_text("x = 1\n")
-    b = tmp_path / "stage_b.py"
-    b.write_text("x = 2\n")
-    assert cache.code_version(str(a)) != cache.code_version(str(b))
-    assert cache.code_version(str(a)) == cache.code_version(str(a))
+def test_code_version_depends_on_the_modules_named():
+    # (tests/test_code_version.py edits every module of every stage; here only the basic contract)
+    assert cache.code_version("pipeline.stages.steps") == cache.code_version("pipeline.stages.steps")
+    assert cache.code_version("pipeline.stages.steps") != cache.code_version("pipeline.stages.attractor")
+    assert len(cache.code_version("pipeline.stages.steps")) == 16
 
 
 def test_artifact_key_depends_on_every_part():
@@ -89,14 +87,10 @@ def test_other_frames_window_changes_no_key(cfg):
     assert stage_key("steps", section) != stage_key("steps", cfg)
 
 
-def test_steps_code_version_covers_the_refinement_module(tmp_path):
+def test_steps_code_version_covers_the_refinement_module():
     from pipeline.stages import STAGES
-    from walker._cache_guard import _sources
+    from pipeline.store.code import closure
 
-    # refinement is walker's (its sources make every code version), the store's layout the stage's
-    assert any(p.endswith("walker/refine.py") for p in _sources())
-    assert any(p.endswith("steps_template.py") for p in STAGES["steps"].sources)
-    a, b = tmp_path / "a.py", tmp_path / "b.py"
-    a.write_text("x = 1\n")
-    b.write_text("y = 1\n")
-    assert cache.code_version(str(a), str(b)) != cache.code_version(str(a))
+    # refinement computes the refined grids and the store's layout is the template's: both enter
+    modules = closure(STAGES["steps"].module)
+    assert "walker.refine" in modules and "pipeline.stages.steps_template" in modules

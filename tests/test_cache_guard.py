@@ -3,7 +3,8 @@ kept, the stamp rewritten, and an unusable cache directory never breaks the impo
 
 numba's ``cache=True`` checks only the timestamp of the file that defines a kernel, so a kernel of
 stride.py that calls a function of model.py would be served stale after model.py changed. Each check
-runs ``import walker`` in a fresh subprocess on a copy of the package in a temporary directory, with
+imports walker's kernels (walker._jit runs the guard before the first is defined) in a fresh
+subprocess on a copy of the package in a temporary directory, with
 ``NUMBA_CACHE_DIR`` pointing at a temporary cache, so the real sources and caches are never touched.
 """
 
@@ -43,6 +44,8 @@ if {call} == "probe":
     out["result"] = list(probe(-0.2, -0.2))
 elif {call} == "stride":
     out["result"] = list(walker.stride(0.2, -0.2, 0.009))
+else:  # the first kernel module imported: walker._jit runs the guard (import walker alone loads none)
+    import walker.model
 print(json.dumps(out))
 """
 
@@ -62,16 +65,16 @@ def jump(theta1, dtheta1):
 
 def _copy(tmp_path, name="walker_copy", *, guard=True):
     """walker copied to ``tmp_path/name/walker`` with the probe module added; ``guard=False``: the
-    copy's guard not called at import (the control experiment)."""
+    copy's guard not called before the kernels are defined (the control experiment)."""
     root = tmp_path / name
     src = os.path.dirname(walker.__file__)
     shutil.copytree(src, root / "walker", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     (root / "walker" / "probe_kernel.py").write_text(PROBE_MODULE)
     if not guard:
-        init = root / "walker" / "__init__.py"
-        text = init.read_text()
-        assert text.count("\n_invalidate_stale_kernels()\n") == 1
-        init.write_text(text.replace("\n_invalidate_stale_kernels()\n", "\n"))
+        jit = root / "walker" / "_jit.py"
+        text = jit.read_text()
+        assert text.count("\nprepare_kernel_cache()\n") == 1
+        jit.write_text(text.replace("\nprepare_kernel_cache()\n", "\n"))
     return root, root / "walker"
 
 

@@ -75,22 +75,16 @@ def test_kernels_fall_back_to_a_temporary_cache_with_a_notice(locked):
 
 
 def test_a_run_without_any_writable_cache_stops_with_one_line(locked):
+    """No temporary directory either (tempfile's, which would fall back to /tmp, is pointed below a
+    plain file): one line naming NUMBA_CACHE_DIR, exit 2, no output root and no Hydra run dir."""
     env, cwd = locked
-    env = {**env, "TMPDIR": str(cwd / "plainfile" / "tmp")}
     out = cwd / "out"
-    res = _run(
-        [
-            sys.executable,
-            "-m",
-            "pipeline",
-            "grid=smoke",
-            "stages=[steps]",
-            f"output.root={out}",
-            f"hydra.run.dir={cwd}/h",
-        ],
-        env,
-        cwd,
+    args = ["grid=smoke", "stages=[steps]", f"output.root={out}", f"hydra.run.dir={cwd}/h"]
+    code = (
+        f"import sys, tempfile; tempfile.tempdir = {str(cwd / 'plainfile' / 'tmp')!r}; "
+        f"sys.argv = ['pipeline', *{args!r}]; from pipeline.cli import main; sys.exit(main())"
     )
+    res = _run([sys.executable, "-c", code], env, cwd)
     assert res.returncode == 2, res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "NUMBA_CACHE_DIR" in lines[0], res.stderr
