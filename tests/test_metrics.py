@@ -107,6 +107,25 @@ def test_uncertainty_exponent_of_a_thin_fractal_band_fits_its_scaling_range():
         m.uncertainty_exponent(d, 1 / 1024, fit_range="largest")
 
 
+def test_uncertainty_fit_is_least_squares_over_the_inclusive_range():
+    """fit_uncertainty on noisy power-law fractions: slope and stderr are scipy's linregress of
+    log f on log eps over exactly the shifts k_min..k_max (both ends included)."""
+    from scipy.stats import linregress
+
+    ks = np.array([1, 2, 3, 5, 8, 13, 21])
+    f = 0.01 * ks**0.6 * np.exp(np.random.default_rng(4).normal(0.0, 0.05, ks.size))
+    dx = 0.002
+    for lo, hi in ((1, 21), (2, 13), (3, 8)):
+        r = m.fit_uncertainty(ks, dx, f, fit_range=(lo, hi))
+        sel = (ks >= lo) & (ks <= hi)
+        ref = linregress(np.log(ks[sel] * dx), np.log(f[sel]))
+        assert r.alpha == pytest.approx(ref.slope, rel=1e-12)
+        assert r.stderr == pytest.approx(ref.stderr, rel=1e-10)
+        assert r.fit_range == pytest.approx((lo * dx, hi * dx))
+    two = m.fit_uncertainty(ks, dx, f, fit_range=(5, 8))  # two points: exact line, no stderr
+    assert two.alpha == pytest.approx(np.log(f[4] / f[3]) / np.log(8 / 5)) and math.isnan(two.stderr)
+
+
 def test_uncertainty_fraction_simple_and_errors():
     lab = np.zeros((20, 20), dtype=int)
     lab[:, 10:] = 1  # vertical edge between columns 9 and 10
@@ -151,6 +170,11 @@ def test_basin_entropy_smooth_vs_random():
     r3 = m.basin_entropy(np.random.default_rng(1).integers(0, 3, (n, n)), 10)
     assert abs(r3.S_b - math.log(3)) < 0.02 and r3.fractal
     # a uniform picture has no boundary boxes
+    # S_bb exactly ln 2 (one half/half boundary box) is not fractal: the criterion is S_bb > ln 2
+    half = np.zeros((4, 8), dtype=int)
+    half[:, :2] = 1
+    e2 = m.basin_entropy(half, 4)
+    assert e2.S_bb == math.log(2) and e2.n_boundary_boxes == 1 and not e2.fractal
     u = m.basin_entropy(np.ones((40, 40), dtype=int), 4)
     assert u.S_b == 0 and math.isnan(u.S_bb) and u.n_boundary_boxes == 0
     # exact value on a hand-made picture: one box half/half, one box 1/4, three uniform
@@ -231,6 +255,8 @@ def test_width_profile_band_along_wcs():
     np.testing.assert_allclose(prof["width"], expect, rtol=0.05)
     np.testing.assert_allclose(prof["extent"], expect, atol=2 * (0.65 / n))
     assert np.all(prof["offset_max"] <= 0) and prof["count"].sum() == band.sum()
+    # the band meets the grid's edge only at its left and right columns: the two end bins are clipped
+    np.testing.assert_array_equal(prof["clipped"], [True] + [False] * 8 + [True])
     # the same band on a rotated grid
     u = np.linspace(-0.05, 0.05, 600, endpoint=False) + 0.05 / 600
     v = np.linspace(0.2, 1.2, 1000, endpoint=False) + 0.5 / 1000
@@ -270,5 +296,8 @@ def test_distance_to_complement():
     r4 = m.distance_to_complement(0.3, -0.4, mk, xs, ys)
     assert r4.distance == pytest.approx(0.5) and (r4.row, r4.col) == (20, 0)
     assert (r4.theta1, r4.dtheta1) == (0.0, 0.0)
+    # a point so far away that the k-d tree's squared distance overflows: still the true distance
+    far = m.distance_to_complement([1e200], [0.0], mask, X, Y)
+    assert far.distance[0] == pytest.approx(1e200, rel=1e-12) and not mask[far.row[0], far.col[0]]
     full = m.distance_to_complement([0.0], [0.0], np.ones_like(mask), X, Y)
     assert np.isinf(full.distance[0]) and full.row[0] == -1

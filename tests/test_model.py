@@ -122,3 +122,34 @@ def test_wcs_separates_backward_falls(theta1):
     assert walker.stride(theta1, above, GAMMA)[3] not in (FALL_BACKWARD, FALL_INVALID)
     assert _stance_fate(theta1, below, GAMMA) == "back"
     assert _stance_fate(theta1, above, GAMMA) == "over"
+
+
+def test_contact_gap_vanishes_on_t_of_h_and_contact_rate_is_its_derivative():
+    """contact_gap is zero on T(H) (the jump's image and section_state, eqs. 3 and 6), and
+    contact_rate is its time derivative along the equations of motion: central differences of
+    contact_gap on a scipy DOP853 solution (bounded step) agree to 1e-7."""
+    for th1, d1 in [(-0.2, -0.3), (-0.05, -0.9), (-0.6, -0.1)]:
+        a, _, c, _ = model.jump(th1, d1)
+        assert model.contact_gap(a, c) == 0.0
+        s = model.section_state(-th1, d1)
+        assert model.contact_gap(s[0], s[2]) == 0.0
+    sol = solve_ivp(
+        lambda t, y: model.rhs(y[0], y[1], y[2], y[3], GAMMA),
+        (0.0, 1.0),
+        [0.2, -0.3, 0.3, 0.5],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+        max_step=0.01,
+        dense_output=True,
+    )
+
+    def gap(t):
+        y = sol.sol(t)
+        return model.contact_gap(y[0], y[2])
+
+    h = 1e-4
+    for t in (0.2, 0.5, 0.8):
+        y = sol.sol(t)
+        fd = (gap(t + h) - gap(t - h)) / (2 * h)
+        assert abs(fd - model.contact_rate(y[1], y[3])) < 1e-7

@@ -121,6 +121,24 @@ def test_count_steps_matches_reference_rate(gamma):
     assert all(b[-1] < 1e-6 for b in bad)  # only orbits passing next to a boundary of D
 
 
+@pytest.mark.parametrize("kernel", ["lanes", "scalar"])
+def test_count_steps_stops_at_exactly_n_max(kernel):
+    """With the cap n_max = 1..4 both kernels count min(k, n_max) steps, k the steps walker.orbit
+    takes from the point (its own kernel, 6 strides), and end at orbit point number min(k, n_max):
+    a cap that lets one stride more or one fewer fails on every point still walking at the cap."""
+    th, dth = window_sample(40, 5)
+    walks = 0
+    for n_max in (1, 2, 3, 4):
+        ks, k_th, k_dth, kf = walker.count_steps(th, dth, GAMMA, n_max, kernel=kernel)
+        for i in range(th.size):
+            pts = walker.orbit(th[i], dth[i], GAMMA, 6)[0]
+            k = min(len(pts) - 1, n_max)
+            walks += k == n_max
+            assert ks[i] == k and (kf[i] == 0) == (k == n_max)
+            np.testing.assert_allclose((k_th[i], k_dth[i]), pts[k], rtol=0, atol=1e-8)
+    assert walks >= 10  # enough points are still walking at the cap
+
+
 # --- (c) fall codes -----------------------------------------------------------------------------
 
 
