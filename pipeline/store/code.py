@@ -13,7 +13,9 @@ depend on the others).
 
 Each module enters by its name and the ``ast.dump`` of its syntax tree without docstrings: an edit of a
 comment, a docstring or the layout recomputes nothing; an edit of code recomputes every store whose
-stage imports it.
+stage imports it. What is read from each file is kept between processes in a memo keyed by the
+sha256 of the file's bytes (``$XDG_CACHE_HOME/walkbasin``, else ``~/.cache/walkbasin``), so a
+cached run parses only the files that changed.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import importlib.util
+import json
 import os
 from functools import cache
 
@@ -74,10 +77,111 @@ def module_name(path: str) -> str:
     return ".".join(parts)
 
 
+def _source_facts(text: str) -> dict:
+    """What the code version needs of one source text, found from its syntax tree: its imports (with
+    the level of a relative one), the attribute chains on names a plain ``import`` of a walker or
+    pipeline module binds, its top-level re-exports, its table of lazily loaded names, and the
+    digest of its code without docstrings. Plain JSON: it is kept in the memo."""
+    tree = ast.parse(text)
+    imports, bound = [], set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [[a.name, a.asname] for a in node.names]
+            imports.append({"module": None, "level": 0, "names": names})
+            for a in node.names:
+                if a.name.split(".")[0] in ROOT_PACKAGES:
+                    bound.add(a.asname or a.name.split(".")[0])
+        elif isinstance(node, ast.ImportFrom):
+            names = [[a.name, a.asname] for a in node.names]
+            imports.append({"module": node.module, "level": node.level, "names": names})
+    attrs = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            chain, inner = [], node
+            while isinstance(inner, ast.Attribute):
+                chain.append(inner.attr)
+                inner = inner.value
+            if isinstance(inner, ast.Name) and inner.id in bound:
+                attrs.add((inner.id, *reversed(chain)))
+    reexports, lazy = {}, {}
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom):
+            for a in node.names:
+                reexports.setdefault(a.asname or a.name, [node.module, node.level, a.name])
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(t, ast.Name) and t.id == "_EXPORTS_BY_MODULE" for t in targets):
+                table = ast.literal_eval(node.value)
+                lazy = {n: m for m, names in table.items() for n in names}
+    digest = hashlib.sha256(ast.dump(_strip_docstrings(tree)).encode()).hexdigest()
+    return {
+        "imports": imports,
+        "attrs": sorted(attrs),
+        "reexports": reexports,
+        "lazy": lazy,
+        "digest": digest,
+    }
+
+
+# Facts of source texts by the sha256 of their bytes, kept between processes (parsing every module
+# of a stage's closure is most of a cached run's time otherwise). Keyed by the whole text, a memo
+# entry can never describe another version of a file; an unreadable or unwritable memo is skipped.
+_MEMO_VERSION = 1
+_MEMO: dict | None = None
+_MEMO_ADDED = False
+
+
+def _memo_path() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "walkbasin", f"code-facts-{_MEMO_VERSION}.json")
+
+
+def _memo() -> dict:
+    global _MEMO
+    if _MEMO is None:
+        try:
+            with open(_memo_path(), encoding="utf-8") as f:
+                _MEMO = json.load(f)
+        except (OSError, ValueError):
+            _MEMO = {}
+    return _MEMO
+
+
+def _save_memo() -> None:
+    global _MEMO_ADDED
+    if not _MEMO_ADDED:
+        return
+    _MEMO_ADDED = False
+    path = _memo_path()
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        tmp = f"{path}.{os.getpid()}"
+        with open(tmp, "w", encoding="utf-8") as f:
+            json.dump(_memo(), f)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+
+
+def _facts(name: str) -> dict:
+    """:func:`_source_facts` of module ``name`` as its file is now (through the memo)."""
+    path = module_path(name)
+    st = os.stat(path)
+    return _facts_at(path, st.st_mtime_ns, st.st_size)
+
+
 @cache
-def _tree(name: str) -> ast.Module:
-    with open(module_path(name), encoding="utf-8") as f:
-        return ast.parse(f.read(), filename=module_path(name))
+def _facts_at(path: str, mtime_ns: int, size: int) -> dict:
+    """:func:`_facts` of the file as it is at that modification time and size."""
+    global _MEMO_ADDED
+    with open(path, "rb") as f:
+        raw = f.read()
+    key = hashlib.sha256(raw).hexdigest()
+    memo = _memo()
+    if key not in memo:
+        memo[key] = _source_facts(raw.decode("utf-8"))
+        _MEMO_ADDED = True
+    return memo[key]
 
 
 def _is_package(name: str) -> bool:
@@ -96,34 +200,26 @@ def _absolute(name: str, module: str | None, level: int) -> str:
 
 def _lazy_table(name: str) -> dict[str, str]:
     """A package's table of lazily loaded names (``_EXPORTS_BY_MODULE = {module: (names...)}``)."""
-    for node in _tree(name).body:
-        if isinstance(node, (ast.Assign, ast.AnnAssign)):
-            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-            if any(isinstance(t, ast.Name) and t.id == "_EXPORTS_BY_MODULE" for t in targets):
-                table = ast.literal_eval(node.value)
-                return {n: f"{name}.{m}" for m, names in table.items() for n in names}
-    return {}
+    return {n: f"{name}.{m}" for n, m in _facts(name)["lazy"].items()}
 
 
 def _resolve(package: str, attr: str, seen: frozenset = frozenset()) -> set[str]:
     """The modules that ``package.attr`` needs: the submodule of that name, or the module that
     defines the name (through re-exports and the lazy table); ``package`` alone when neither shows."""
     sub = f"{package}.{attr}"
-    if module_path(sub) is not None and not _lazy_table(package).get(attr):
+    lazy = _lazy_table(package).get(attr)
+    if module_path(sub) is not None and lazy is None:
         return {sub}
     if (package, attr) in seen:
         return {package}
     seen = seen | {(package, attr)}
-    lazy = _lazy_table(package).get(attr)
     if lazy is not None:
         return {lazy} | _resolve(lazy, attr, seen) if module_path(lazy) else {package}
-    for node in _tree(package).body:
-        if isinstance(node, ast.ImportFrom):
-            for alias in node.names:
-                if (alias.asname or alias.name) == attr:
-                    source = _absolute(package, node.module, node.level)
-                    if module_path(source) is not None:
-                        return {source} | _resolve(source, alias.name, seen)
+    again = _facts(package)["reexports"].get(attr)
+    if again is not None:
+        source = _absolute(package, again[0], again[1])
+        if module_path(source) is not None:
+            return {source} | _resolve(source, again[2], seen)
     return {package}
 
 
@@ -131,45 +227,40 @@ def _resolve(package: str, attr: str, seen: frozenset = frozenset()) -> set[str]
 def imported_modules(name: str) -> frozenset[str]:
     """The walker and pipeline modules that module ``name`` imports directly (by name, at any depth of
     its code), each name resolved to the module that defines it."""
-    tree = _tree(name)
+    facts = _facts(name)
     out: set[str] = set()
     bound: dict[str, str] = {}  # local name -> module of a plain ``import``
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            for alias in node.names:
-                if module_path(alias.name) is None:
+    for imp in facts["imports"]:
+        if imp["module"] is None and imp["level"] == 0:  # import a.b [as c]
+            for mod, asname in imp["names"]:
+                if module_path(mod) is None:
                     continue
-                out.add(alias.name)
-                if alias.asname:
-                    bound[alias.asname] = alias.name
+                out.add(mod)
+                if asname:
+                    bound[asname] = mod
                 else:
-                    top = alias.name.split(".")[0]
+                    top = mod.split(".")[0]
                     bound[top] = top
                     out.add(top)
-        elif isinstance(node, ast.ImportFrom):
-            source = _absolute(name, node.module, node.level)
+        else:
+            source = _absolute(name, imp["module"], imp["level"])
             if module_path(source) is None:
                 continue
             out.add(source)
-            for alias in node.names:
-                out |= _resolve(source, alias.name)
+            for attr, _asname in imp["names"]:
+                out |= _resolve(source, attr)
     # a plain ``import walker`` used as ``walker.count_steps`` or ``walker.metrics.area``
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Attribute):
-            chain = []
-            inner = node
-            while isinstance(inner, ast.Attribute):
-                chain.append(inner.attr)
-                inner = inner.value
-            if isinstance(inner, ast.Name) and inner.id in bound:
-                module = bound[inner.id]
-                for attr in reversed(chain):
-                    targets = _resolve(module, attr)
-                    out |= targets
-                    nxt = f"{module}.{attr}"
-                    if nxt not in targets or not _is_package(nxt):
-                        break
-                    module = nxt
+    for root, *chain in facts["attrs"]:
+        if root not in bound:
+            continue
+        module = bound[root]
+        for attr in chain:
+            targets = _resolve(module, attr)
+            out |= targets
+            nxt = f"{module}.{attr}"
+            if nxt not in targets or not _is_package(nxt):
+                break
+            module = nxt
     out.discard(name)
     return frozenset(m for m in out if module_path(m) is not None)
 
@@ -198,17 +289,7 @@ def _strip_docstrings(tree: ast.AST) -> ast.AST:
 def code_digest(name: str) -> str:
     """sha256 (hex) of module ``name``'s code: its syntax tree without docstrings (comments and layout
     never enter a syntax tree)."""
-    path = module_path(name)
-    st = os.stat(path)
-    return _digest(path, st.st_mtime_ns, st.st_size)
-
-
-@cache
-def _digest(path: str, mtime_ns: int, size: int) -> str:
-    """:func:`code_digest` of the file as it is at that modification time and size."""
-    with open(path, encoding="utf-8") as f:
-        tree = _strip_docstrings(ast.parse(f.read()))
-    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()
+    return _facts(name)["digest"]
 
 
 @cache
@@ -218,10 +299,11 @@ def code_version(*modules: str) -> str:
     h = hashlib.sha256()
     for m in sorted(set().union(*(closure(m) for m in modules))):
         h.update(f"{m}\0{code_digest(m)}\0".encode())
+    _save_memo()
     return h.hexdigest()[:16]
 
 
 def clear_caches() -> None:
     """Forget parsed modules and computed versions (after the sources changed in this process)."""
-    for f in (_tree, imported_modules, code_version, _digest):
+    for f in (_facts_at, imported_modules, code_version):
         f.cache_clear()
