@@ -159,6 +159,16 @@ def _heelstrike_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out, out
         out_f[i] = f
 
 
+def _stride_inputs(theta1, dtheta1, gamma, settings, t_max):
+    """The checked slope, the broadcast shape, the flat start arrays, the settings and the flat
+    outputs (next theta1, theta1', step time: float64; fall: int8) of a stride kernel call."""
+    gamma = _check_gamma(gamma)
+    a, b = _check_points(theta1, dtheta1)
+    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    out = (np.empty(fa.size), np.empty(fa.size), np.empty(fa.size), np.empty(fa.size, dtype=np.int8))
+    return gamma, a.shape, fa, fb, _settings(settings, t_max), out
+
+
 def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None):
     """One step of the Poincare map S = T o U on T(H).
 
@@ -172,13 +182,7 @@ def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None):
     ``walker.FALL_CAUSES``). Points with ``theta1 <= 0`` are not on T(H): ``fall == FALL_INVALID``.
     Raises ``ValueError`` for non-finite inputs or ``gamma`` outside (0, 0.1).
     """
-    gamma = _check_gamma(gamma)
-    a, b = _check_points(theta1, dtheta1)
-    s = _settings(settings, t_max)
-    shape = a.shape
-    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
-    o1, o2, ot = np.empty(fa.size), np.empty(fa.size), np.empty(fa.size)
-    of = np.empty(fa.size, dtype=np.int8)
+    gamma, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(theta1, dtheta1, gamma, settings, t_max)
     _stride_many(fa, fb, gamma, *s.args(), o1, o2, ot, of)
     res = (o1.reshape(shape), o2.reshape(shape), ot.reshape(shape), of.reshape(shape))
     if shape == ():

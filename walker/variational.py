@@ -30,7 +30,6 @@ import math
 
 import numpy as np
 
-from ._checks import gamma as _check_gamma
 from ._jit import njit
 from .events import EV_HEEL, EV_HIP, _dpoly, _poly, _poly2, locate_heelstrike
 from .integrate import (
@@ -203,15 +202,9 @@ def stride_jacobian(theta1, dtheta1, gamma, *, t_max=None, settings=None):
     ``jacobian`` of shape ``broadcast + (2, 2)``, ``d(theta1_next, dtheta1_next) / d(theta1,
     theta1')`` (dimensionless, time in sqrt(l/g)), NaN where the walker fell.
     """
-    from .stride import _check_points, _settings
+    from .stride import _stride_inputs
 
-    gamma = _check_gamma(gamma)
-    a, b = _check_points(theta1, dtheta1)
-    s = _settings(settings, t_max)
-    shape = a.shape
-    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
-    o1, o2, ot = np.empty(fa.size), np.empty(fa.size), np.empty(fa.size)
-    of = np.empty(fa.size, dtype=np.int8)
+    gamma, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(theta1, dtheta1, gamma, settings, t_max)
     oj = np.empty((fa.size, 2, 2))
     _stride_jac_many(fa, fb, gamma, *s.args(), o1, o2, ot, of, oj)
     res = (
