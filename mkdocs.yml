@@ -22,6 +22,7 @@ nav:
   - Rough terrain: terrain.md
   - Benchmarks: benchmarks.md
   - Developers: developers.md
+  - Mutation testing: mutations.md
   - API reference: api.md
   - What moved in the redesign: changes.md
 markdown_extensions:
