@@ -26,6 +26,7 @@ __all__ = [
     "points",
     "mask",
     "labels",
+    "step_counts",
 ]
 
 # Slopes (rad) the model is defined for: a walker on a slope of 0.1 rad or more, or a flat or uphill
@@ -181,3 +182,18 @@ def labels(name: str, value) -> np.ndarray:
     if arr.ndim != 2:
         raise ValueError(f"{name} must be a 2-D array of integer or boolean labels, got shape {arr.shape}")
     return arr
+
+
+def step_counts(steps, in_basin, *, ndim: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(steps, in_basin)`` as an integer array of step counts >= 0 (of ``ndim`` dimensions when
+    given) and a boolean mask of its shape; ValueError (one line) naming the argument otherwise."""
+    steps = np.asarray(steps)
+    if steps.dtype.kind not in "iu" or (ndim is not None and steps.ndim != ndim):
+        dims = f"{ndim}-D " if ndim is not None else ""
+        raise ValueError(f"steps must be a {dims}integer array of step counts, got {describe(steps)}")
+    if steps.size and steps.min() < 0:
+        raise ValueError(f"steps must be step counts >= 0, got a count of {steps.min()}")
+    in_basin = mask("in_basin", in_basin)
+    if in_basin.shape != steps.shape:
+        raise ValueError(f"in_basin must have the shape of steps {steps.shape}, got {in_basin.shape}")
+    return steps, in_basin

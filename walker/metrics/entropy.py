@@ -70,14 +70,7 @@ def step_classes(steps, in_basin, n_classes):
     any number of steps), 1 = in B. A point with ``steps == n_max`` that is not in B (it fails the
     basin check) falls after >= K steps for any K <= n_max.
     """
-    steps = np.asarray(steps)
-    if steps.dtype.kind not in "iu":
-        raise ValueError(f"steps must be an integer array of step counts, got dtype {steps.dtype}")
-    if steps.size and steps.min() < 0:
-        raise ValueError(f"steps must be step counts >= 0, got a count of {steps.min()}")
-    in_basin = _checks.mask("in_basin", in_basin)
-    if in_basin.shape != steps.shape:
-        raise ValueError(f"in_basin must have the shape of steps {steps.shape}, got {in_basin.shape}")
+    steps, in_basin = _checks.step_counts(steps, in_basin)
     K = _checks.integer("n_classes", n_classes, 0, 32766)  # labels are int16, K + 1 included
     lab = np.minimum(steps, K).astype(np.int16)
     return np.where(in_basin, np.int16(K + 1), lab).astype(np.int16)

@@ -94,14 +94,7 @@ def grid_metrics(
     ``steps >= n + 1``) and ``n_classes > n_max`` are refused."""
     if alpha_fit not in ALPHA_FITS:
         raise ValueError(f"alpha_fit must be one of {ALPHA_FITS}, got {alpha_fit!r}")
-    steps = np.asarray(steps)
-    if steps.dtype.kind not in "iu" or steps.ndim != 2:
-        raise ValueError(f"steps must be a 2-D integer array of step counts, got {_checks.describe(steps)}")
-    if steps.size and steps.min() < 0:
-        raise ValueError(f"steps must be step counts >= 0, got a count of {steps.min()}")
-    in_b = _checks.mask("in_basin", in_basin)
-    if in_b.shape != steps.shape:
-        raise ValueError(f"in_basin must have the shape of steps {steps.shape}, got {in_b.shape}")
+    steps, in_b = _checks.step_counts(steps, in_basin, ndim=2)
     _checks.gamma(gamma)
     if n_max is not None:
         n_max = _checks.n_max(n_max)
