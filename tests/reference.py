@@ -43,7 +43,7 @@ from walker import (
     FALL_NONE,
     FALL_TIMEOUT,
 )
-from walker.integrate import falls_backward
+from walker.models.equations import falls_backward
 
 RTOL = 1e-12
 ATOL = 1e-12

@@ -23,7 +23,7 @@ import pytest
 import walker
 
 # A module added to the copy: a cached kernel that calls model.jump, the situation the guard is for
-# (walker's own, stride._stride_one, costs ~10 s to compile; the slow test uses it).
+# (walker's own, stride_kernels.stride_one, costs ~10 s to compile; the slow test uses it).
 PROBE_MODULE = """
 from numba import njit
 
@@ -59,6 +59,19 @@ _jump_before = jump
 @njit(cache=True, nogil=True)
 def jump(theta1, dtheta1):
     a, b, c, d = _jump_before(theta1, dtheta1)
+    return a, 2.0 * b, c, 2.0 * d
+"""
+
+
+# The same change for the stride kernel, which takes its jump from the models' equations.
+NEW_IMPACT = """
+
+_impact_before = impact
+
+
+@njit(cache=True, nogil=True)
+def impact(theta1, dtheta1, gamma, mp):
+    a, b, c, d = _impact_before(theta1, dtheta1, gamma, mp)
     return a, 2.0 * b, c, 2.0 * d
 """
 
@@ -117,7 +130,7 @@ def _expected_hash(pkg):
     return h.hexdigest()
 
 
-def _stale_or_fresh(tmp_path, name, kernel, guard=True):
+def _stale_or_fresh(tmp_path, name, kernel, guard=True, edit=("model.py", NEW_JUMP)):
     """The scenario: build the cache by calling ``kernel``, call it again, change model.jump, import,
     call again (the control, ``guard=False``, skips the second call and the bare import). Returns
     the results and what the cache held at each point."""
@@ -128,8 +141,8 @@ def _stale_or_fresh(tmp_path, name, kernel, guard=True):
     if guard:
         out["again"] = _run(root, pkg, cache, call=kernel)["result"]
         out["kernels_again"] = _kernels(cache)
-    with open(pkg / "model.py", "a") as f:
-        f.write(NEW_JUMP)
+    with open(pkg / edit[0], "a") as f:
+        f.write(edit[1])
     if guard:
         _run(root, pkg, cache, call=None)
     out["kernels_after_change"] = _kernels(cache)
@@ -139,9 +152,9 @@ def _stale_or_fresh(tmp_path, name, kernel, guard=True):
     return out
 
 
-def _check_guarded(out, old_hash, kernel_prefix, rate_index):
+def _check_guarded(out, old_hash, kernel_prefix, rate_index, jump_prefix="model.jump"):
     assert any(k.startswith(kernel_prefix) for k in out["kernels"]), sorted(out["kernels"])
-    assert any(k.startswith("model.jump") for k in out["kernels"]), sorted(out["kernels"])
+    assert any(k.startswith(jump_prefix) for k in out["kernels"]), sorted(out["kernels"])
     assert out["stamp"] == old_hash
     assert out["again"] == out["first"]
     assert out["kernels_again"] == out["kernels"]  # a fresh cache: nothing dropped, nothing rewritten
@@ -178,11 +191,12 @@ def test_without_the_guard_numba_serves_the_stale_kernel(tmp_path):
 
 @pytest.mark.slow
 def test_stale_stride_kernel_is_dropped(tmp_path):
-    """The same scenario with walker's own kernel: S (stride._stride_one, which inlines model.jump)
-    after model.jump changed shows the new jump (the rate after the step doubled, exactly)."""
-    out = _stale_or_fresh(tmp_path, "guarded", "stride")
+    """The same scenario with walker's own kernel: S (stride_kernels.stride_one, which inlines the
+    models' impact) after the impact changed shows the new jump (the rate after the step doubled,
+    exactly)."""
+    out = _stale_or_fresh(tmp_path, "guarded", "stride", edit=("models/equations.py", NEW_IMPACT))
     _, pkg = _copy(tmp_path, "hash_only")
-    _check_guarded(out, _expected_hash(pkg), "stride._stride_one", 1)
+    _check_guarded(out, _expected_hash(pkg), "stride_kernels.stride_one", 1, "stride_kernels")
 
 
 def test_a_comment_is_a_change(tmp_path):

@@ -43,7 +43,7 @@ def _flow_errors(order):
         h = T_END / n
         x, v, y, w = s0[0] - GAMMA, s0[1], s0[2], s0[3]
         for _ in range(n):
-            x, v, y, w = flow_step(x, v, y, w, order, h, ws)
+            x, v, y, w = flow_step(x, v, y, w, order, h, (0.0, 0.0, 0.0, 0.0), ws)
         hs.append(h)
         errs.append(np.abs(np.array([x + GAMMA, v, y, w]) - ref).max())
     return hs, errs

@@ -13,6 +13,8 @@ from walker import IntegratorSettings
 from walker.integrate import WS_COLS, new_workspace, taylor_coefficients
 from walker.simd import _LV, _LW, _LX, _LY, _NROWS, LANES, lane_taylor
 
+PAPER_MP = (0.0, 0.0, 0.0, 0.0)  # the kernel parameters of the paper's model
+
 # Where numba uses SVML, LLVM may vectorize the lanes' sin/cos with SVML's functions (last bit).
 EXACT = not numba.config.USING_SVML
 
@@ -40,9 +42,9 @@ def test_lane_taylor_is_taylor_coefficients_bit_for_bit(order):
         ls[_LV] = rng.uniform(-3.0, 3.0, LANES)
         ls[_LY] = rng.uniform(-3.0, 3.0, LANES)
         ls[_LW] = rng.uniform(-3.0, 3.0, LANES)
-        lane_taylor(lw, ls, order)
+        lane_taylor(lw, ls, order, PAPER_MP)
         for lane in range(LANES):
-            taylor_coefficients(ls[_LX, lane], ls[_LV, lane], ls[_LY, lane], ls[_LW, lane], order, ws)
+            taylor_coefficients(ls[_LX, lane], ls[_LV, lane], ls[_LY, lane], ls[_LW, lane], order, PAPER_MP, ws)
             _same(lw[0, : order + 2, lane], ws[0, : order + 2])
             _same(lw[1, : order + 2, lane], ws[1, : order + 2])
 

@@ -245,10 +245,10 @@ def test_invalid_arguments_raise_one_line_value_errors(kw):
 
 def test_kernels_release_the_gil():
     """The serial kernels run with the GIL released (nogil), so dask threads run them side by side."""
-    from walker import lanes, noise
+    from walker import lanes, stride_kernels
 
-    assert noise._noisy_serial.targetoptions["nogil"]
-    assert noise._noisy_parallel.targetoptions["nogil"]
+    assert stride_kernels.count_serial.targetoptions["nogil"]
+    assert stride_kernels.count_parallel.targetoptions["nogil"]
     assert lanes.count_lanes.targetoptions["nogil"] and lanes.count_lanes_parallel.targetoptions["nogil"]
 
 

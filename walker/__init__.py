@@ -27,7 +27,17 @@ from ._cache_guard import source_hash as source_version
 # Loaded on first use (PEP 562): ``import walker`` (and the config layer's ``walker.paper``) costs
 # no numba and no scipy; a kernel module is imported, and numba's cache prepared, when a name from it
 # is first asked for.
-_SUBMODULES = ("frames", "grid", "linearized", "metrics", "paper", "refine", "separatrix", "terrain")
+_SUBMODULES = (
+    "frames",
+    "grid",
+    "linearized",
+    "metrics",
+    "models",
+    "paper",
+    "refine",
+    "separatrix",
+    "terrain",
+)
 _EXPORTS_BY_MODULE = {
     "attractor": ("Attractor", "attractor", "detect_period", "lyapunov_exponent", "perturbed_starts"),
     "bifurcation": (
@@ -53,6 +63,9 @@ _EXPORTS_BY_MODULE = {
     "doubling": ("Cascade", "PeriodDoubling", "flip_function", "period_doubling", "period_doubling_cascade"),
     "frames": ("from_frame", "from_rotated", "to_frame", "to_rotated"),
     "integrate": (
+        "COUNTING_SETTINGS",
+        "DEFAULT_SETTINGS",
+        "IntegratorSettings",
         "FALL_BACKWARD",
         "FALL_CAUSES",
         "FALL_CONTACT_AWAY",
@@ -75,9 +88,6 @@ _EXPORTS_BY_MODULE = {
     "refine": ("AuditSummary", "TileResult", "audit_summary", "refine_tile"),
     "separatrix": ("bisect_separatrix", "saddle_branches"),
     "stride": (
-        "COUNTING_SETTINGS",
-        "DEFAULT_SETTINGS",
-        "IntegratorSettings",
         "count_steps",
         "count_steps_serial",
         "heelstrike",

@@ -26,14 +26,20 @@ Coordinates inside the kernel: ``x = theta1 - gamma`` (so the saddle is at ``x =
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from . import _checks
 from ._jit import njit
 from .events import EV_HEEL, EV_HIP, _dpoly, _poly, _poly2, locate_heelstrike
-from .model import section_state
+from .models.equations import falls_backward, section_state, swing_coefficient, swing_start
 
 __all__ = [
+    "IntegratorSettings",
+    "DEFAULT_SETTINGS",
+    "COUNTING_SETTINGS",
+    "check_settings",
     "MAX_ORDER",
     "DEFAULT_ORDER",
     "DEFAULT_TOL",
@@ -68,6 +74,63 @@ _H_MIN = 1e-3
 # checks), and no reassociation: LLVM then vectorizes the short reversed sums of the recurrences
 # badly, slower than scalar code with two partial sums.
 _FM = {"contract"}
+
+
+@dataclass(frozen=True)
+class IntegratorSettings:
+    """Accuracy knobs of the Taylor integrator.
+
+    ``order``: Taylor order (2..40); ``tol``: absolute bound on the last Taylor terms per step,
+    which sets the step size; ``h_max``: largest step (time units); ``t_max``: a step that has not
+    hit the ground by then is a fall (``FALL_TIMEOUT``); ``dt_scan``: longest sub-interval on which
+    the heelstrike function is scanned for sign changes and extrema.
+    """
+
+    order: int = DEFAULT_ORDER
+    tol: float = DEFAULT_TOL
+    h_max: float = DEFAULT_H_MAX
+    t_max: float = DEFAULT_T_MAX
+    dt_scan: float = DEFAULT_DT_SCAN
+
+    def __post_init__(self):
+        if not (isinstance(self.order, (int, np.integer)) and 2 <= self.order <= MAX_ORDER):
+            raise ValueError(f"integrator order must be an integer in [2, {MAX_ORDER}]")
+        for name in ("tol", "h_max", "t_max", "dt_scan"):
+            val = getattr(self, name)
+            if isinstance(val, bool) or not (
+                isinstance(val, (int, float)) and math.isfinite(val) and val > 0
+            ):
+                raise ValueError(f"integrator {name} must be a positive finite number, got {val!r}")
+
+    def args(self):
+        return (
+            int(self.order),
+            float(self.tol),
+            float(self.h_max),
+            float(self.t_max),
+            float(self.dt_scan),
+        )
+
+
+DEFAULT_SETTINGS = IntegratorSettings()
+
+# The settings for step counting (count_steps over grids: the pipeline's steps stage), named apart
+# so that counting could be switched to a cheaper integrator without touching orbits and multipliers.
+# They are the defaults: on the 1024^2 rotated window at gamma 0.011, 0.016, 0.0178 and 0.019 (with
+# the pipeline's capture) every looser tolerance tried changed the counts of some points, where a
+# much tighter integrator sides with the default (docs/NUMERICS.md, "Settings for counting").
+COUNTING_SETTINGS = DEFAULT_SETTINGS
+
+
+def check_settings(value):
+    """``value``: None (the defaults) or an :class:`IntegratorSettings`, returned as is; ValueError
+    (one line) otherwise."""
+    if value is not None and not isinstance(value, IntegratorSettings):
+        raise ValueError(
+            f"settings must be a walker.IntegratorSettings or None, got {_checks.describe(value)}"
+        )
+    return value
+
 
 # Why a stride ended: the one table of the cause codes (the kernels return them as int8, the steps
 # store's ``fall`` holds them, its attr ``fall_codes`` is this table) and their messages. Every code
@@ -116,10 +179,11 @@ def _add5(a, b):
 
 
 @njit(cache=True, nogil=True, fastmath=_FM)
-def taylor_coefficients(x, v, y, w, order, ws):
+def taylor_coefficients(x, v, y, w, order, mp, ws):
     """Fill ``ws[_X]``, ``ws[_Y]`` with the normalized Taylor coefficients, up to degree
     ``order + 1``, of ``x(t) = theta1 - gamma`` and ``y(t) = theta2`` about the current state (so the
-    velocities ``x'``, ``y'`` are known to degree ``order``: a method of order ``order``)."""
+    velocities ``x'``, ``y'`` are known to degree ``order``: a method of order ``order``), for the
+    model of the kernel parameters ``mp`` (its accelerations: :mod:`walker.models.equations`)."""
     X = ws[_X]
     Y = ws[_Y]
     S = ws[_S]
@@ -142,8 +206,7 @@ def taylor_coefficients(x, v, y, w, order, ws):
     # conserved, so R = 2E - 3 cos x: R's series is r0 - 3 (C - C[0]) and no Cauchy product for
     # (x')^2 is needed; Q = R * sin(y) then shares the loop of the sin/cos recurrences.
     r0 = v * v - C[0]
-    X[2] = 0.5 * S[0]
-    Y[2] = 0.5 * (S[0] + r0 * SY[0])
+    X[2], Y[2] = swing_start(S[0], r0, SY[0], y, mp)
     V[1] = 2.0 * X[2]
     W[1] = 2.0 * Y[2]
     for k in range(1, order):
@@ -164,10 +227,7 @@ def taylor_coefficients(x, v, y, w, order, ws):
         C[k] = -c / k
         SY[k] = sy / k
         CY[k] = -cy / k
-        q = r0 * SY[k] - 3.0 * (q + C[k] * SY[0])
-        inv = 1.0 / ((k + 1) * (k + 2))
-        X[k + 2] = S[k] * inv
-        Y[k + 2] = (S[k] + q) * inv
+        X[k + 2], Y[k + 2] = swing_coefficient(k, S[k], C[k], SY[k], q, r0, SY[0], Y[k], mp)
         V[k + 1] = (k + 2) * X[k + 2]
         W[k + 1] = (k + 2) * Y[k + 2]
 
@@ -190,10 +250,10 @@ def step_size(x_n, y_n, x_n1, y_n1, order, tol, h_max):
 
 
 @njit(cache=True, nogil=True)
-def flow_step(x, v, y, w, order, h, ws):
+def flow_step(x, v, y, w, order, h, mp, ws):
     """Advance the state by ``h`` with one Taylor step of the given order (coefficients must not be
     stale: this computes them). Returns the new ``(x, v, y, w)``; used by the convergence tests."""
-    taylor_coefficients(x, v, y, w, order, ws)
+    taylor_coefficients(x, v, y, w, order, mp, ws)
     X = ws[_X]
     Y = ws[_Y]
     n = order + 1
@@ -201,29 +261,18 @@ def flow_step(x, v, y, w, order, h, ws):
 
 
 @njit(cache=True, nogil=True)
-def falls_backward(theta1, dtheta1, gamma):
-    """True when the stance leg, started at ``(theta1, theta1')``, never passes the upright position
-    forward: it turns back before the saddle (E < 1 on the far side) or moves backward over it.
-
-    Decided exactly from the conserved stance energy, without integration. Points exactly on the
-    separatrix (E = 1) converge to the saddle and are not counted here (they time out)."""
-    x = theta1 - gamma
-    # sign(E - 1) = sign(|v| - 2 sin(|x|/2)) without cancellation
-    gap = abs(dtheta1) - 2.0 * math.sin(0.5 * abs(x))
-    if x > 0.0:
-        return dtheta1 >= 0.0 or gap < 0.0
-    return dtheta1 > 0.0 and gap > 0.0
-
-
-@njit(cache=True, nogil=True)
-def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
-    """Flow U from the point ``(theta1, theta1')`` of T(H) to the first admissible heelstrike.
+def integrate_step(theta1, dtheta1, gamma, mp, cfg, ws):
+    """Flow U from the point ``(theta1, theta1')`` of T(H) to the first admissible heelstrike, for
+    the model of the kernel parameters ``mp`` (``walker.models.Model.kernel_params``) with the
+    integrator settings ``cfg = (order, tol, h_max, t_max, dt_scan)``
+    (``walker.stride.IntegratorSettings.args``).
 
     Returns ``(theta1-, theta1'-, theta2-, theta2'-, t, cause)``: the pre-impact state on H and the
     time of the heelstrike, with ``cause == FALL_NONE``; or, if the walker falls first, the state
     where the fall was decided (NaN for the t = 0 decisions), the time of the fall, and its cause code.
     """
     nan = np.nan
+    order, tol, h_max, t_max, dt_scan = cfg
     if not (math.isfinite(theta1) and math.isfinite(dtheta1)) or theta1 <= 0.0:
         return nan, nan, nan, nan, 0.0, FALL_INVALID
     if falls_backward(theta1, dtheta1, gamma):
@@ -237,7 +286,7 @@ def integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws
     t = 0.0
     n = order + 1  # degree of the position polynomials
     while True:
-        taylor_coefficients(x, v, y, w, order, ws)
+        taylor_coefficients(x, v, y, w, order, mp, ws)
         h = step_size(X[order], Y[order], X[order + 1], Y[order + 1], order, tol, h_max)
         last = False
         if t + h >= t_max:

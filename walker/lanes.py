@@ -68,9 +68,8 @@ from .integrate import (
     FALL_NONE,
     FALL_TIMEOUT,
     WS_COLS,
-    falls_backward,
 )
-from .model import jump, section_state
+from .models.equations import falls_backward, impact, section_state
 from .philox import slope_draw
 from .simd import (
     _LDTH,
@@ -349,11 +348,8 @@ def count_lanes(
     sigma,
     key,
     n_max,
-    order,
-    tol,
-    h_max,
-    t_max,
-    dt_scan,
+    mp,
+    cfg,
     cap,
     o_s,
     o_th,
@@ -365,7 +361,10 @@ def count_lanes(
     state) and ``o_f`` (cause) at the same indices: the results of
     ``walker.stride._count_one`` (``sigma == 0``) or ``walker.noise._noisy_one`` (stride ``k`` of point
     ``i`` at ``walker.philox.slope_draw(gamma, sigma, key, idx[i], k)``), bit for bit. ``cap``: a
-    ``walker.capture.CaptureIndex`` (``NO_CAPTURE`` under noise)."""
+    ``walker.capture.CaptureIndex`` (``NO_CAPTURE`` under noise). ``mp``: the model's kernel
+    parameters (``walker.models.Model.kernel_params``); ``cfg``: the integrator settings
+    ``(order, tol, h_max, t_max, dt_scan)``."""
+    order, tol, h_max, t_max, dt_scan = cfg
     nord = order + 1
     lw = aligned_workspace(GROUPS)
     ls = np.zeros((GROUPS, _NROWS, LANES))
@@ -407,7 +406,7 @@ def count_lanes(
                 continue
             lsg = _view(ls, g)
             lwg = _view(lw, g)
-            lane_taylor(lwg, lsg, order)
+            lane_taylor(lwg, lsg, order, mp)
             lane_step_size(lwg, lsg, order, tol, h_max, t_max, _view(last, g))
             lane_advance(lwg, lsg, nord)
             ends = False  # any step of a point in the group ending below theta1 = 0
@@ -526,7 +525,7 @@ def count_lanes(
                         ex[s, k] = lw[g, _X, k, l]
                     ex[s, 0] = hv[g, _VX0, l]
                 th1m, d1m = _poly_dpoly(_view(ex, s), nord, tau)
-                th, dth, _, _ = jump(th1m + gam, d1m)
+                th, dth, _, _ = impact(th1m + gam, d1m, gam, mp)
                 steps[s] += 1
                 kc = -1 if no_cap else captured(th, dth, steps[s], n_max, cap)
                 if kc >= 0:
@@ -562,11 +561,8 @@ def count_lanes_parallel(
     sigma,
     key,
     n_max,
-    order,
-    tol,
-    h_max,
-    t_max,
-    dt_scan,
+    mp,
+    cfg,
     cap,
     o_s,
     o_th,
@@ -588,11 +584,8 @@ def count_lanes_parallel(
             sigma,
             key,
             n_max,
-            order,
-            tol,
-            h_max,
-            t_max,
-            dt_scan,
+            mp,
+            cfg,
             cap,
             o_s,
             o_th,

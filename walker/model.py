@@ -30,6 +30,8 @@ import numpy as np
 
 from ._jit import njit
 from .frames import from_rotated, to_rotated
+from .models import equations as _eq
+from .models.equations import section_state, stance_energy
 
 __all__ = [
     "rhs",
@@ -47,13 +49,14 @@ __all__ = [
 ]
 
 
+# The paper's model through the models' equations (walker.models.equations), kernel parameters 0.
+_PAPER = (0.0, 0.0, 0.0, 0.0)
+
+
 @njit(cache=True, nogil=True)
 def rhs(theta1, dtheta1, theta2, dtheta2, gamma):
     """Time derivative of the state: returns ``(dtheta1, ddtheta1, dtheta2, ddtheta2)``."""
-    s = math.sin(theta1 - gamma)
-    c = math.cos(theta1 - gamma)
-    s2 = math.sin(theta2)
-    return dtheta1, s, dtheta2, s + (dtheta1 * dtheta1 - c) * s2
+    return _eq.rhs(theta1, dtheta1, theta2, dtheta2, gamma, _PAPER)
 
 
 @njit(cache=True, nogil=True)
@@ -63,22 +66,7 @@ def jump(theta1, dtheta1):
     Takes the pre-impact stance angle and rate ``(theta1-, theta1'-)`` (theta2 and theta2' do not
     enter) and returns the post-impact state ``(theta1+, theta1'+, theta2+, theta2'+)`` on T(H).
     """
-    c = math.cos(2.0 * theta1)
-    d1 = dtheta1 * c
-    return -theta1, d1, -2.0 * theta1, d1 * (1.0 - c)
-
-
-@njit(cache=True, nogil=True)
-def section_state(theta1, dtheta1):
-    """Full state of the point ``(theta1, theta1')`` of T(H): ``(theta1, theta1', 2 theta1, w)``
-    with ``w = (1 - cos 2 theta1) theta1'``."""
-    return theta1, dtheta1, 2.0 * theta1, (1.0 - math.cos(2.0 * theta1)) * dtheta1
-
-
-@njit(cache=True, nogil=True)
-def stance_energy(theta1, dtheta1, gamma):
-    """Stance-leg energy ``E = theta1'^2/2 + cos(theta1 - gamma)`` (dimensionless, saddle: 1)."""
-    return 0.5 * dtheta1 * dtheta1 + math.cos(theta1 - gamma)
+    return _eq.impact(theta1, dtheta1, 0.0, _PAPER)
 
 
 @njit(cache=True, nogil=True)

@@ -40,12 +40,10 @@ import numpy as np
 
 from ._checks import seed as _check_seed
 from ._checks import sigma as _check_sigma
-from ._jit import njit, prange
+from ._jit import njit
 from .capture import NO_CAPTURE
-from .integrate import FALL_NONE, WS_COLS, WS_ROWS
-from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
 from .philox import MAX_ATTEMPTS, philox4x64, slope_draw
-from .stride import _check_gamma, _check_n_max, _check_points, _settings, _stride_one
+from .stride import _check_gamma, count_driver
 
 __all__ = [
     "MAX_ATTEMPTS",
@@ -55,54 +53,6 @@ __all__ = [
     "noisy_count_steps",
     "noisy_count_steps_serial",
 ]
-
-
-@njit(cache=True, nogil=True)
-def _noisy_one(th, dth, gamma, sigma, key, index, n_max, order, tol, h_max, t_max, dt_scan, ws):
-    steps = 0
-    cause = FALL_NONE
-    while steps < n_max:
-        g = slope_draw(gamma, sigma, key, index, steps)
-        a, b, t, f = _stride_one(th, dth, g, order, tol, h_max, t_max, dt_scan, ws)
-        if f != FALL_NONE:
-            cause = f
-            break
-        th = a
-        dth = b
-        steps += 1
-    return steps, th, dth, cause
-
-
-@njit(cache=True, nogil=True)
-def _noisy_serial(
-    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f
-):
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    for i in range(th.size):
-        s, a, b, f = _noisy_one(
-            th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
-        )
-        o_s[i] = s
-        o_th[i] = a
-        o_dth[i] = b
-        o_f[i] = f
-
-
-@njit(cache=True, nogil=True, parallel=True)
-def _noisy_parallel(
-    th, dth, idx, gamma, sigma, key, n_max, order, tol, h_max, t_max, dt_scan, o_s, o_th, o_dth, o_f, nblocks
-):
-    n = th.size
-    for blk in prange(nblocks):
-        ws = np.zeros((WS_ROWS, WS_COLS))
-        for i in range(blk, n, nblocks):
-            s, a, b, f = _noisy_one(
-                th[i], dth[i], gamma, sigma, key, idx[i], n_max, order, tol, h_max, t_max, dt_scan, ws
-            )
-            o_s[i] = s
-            o_th[i] = a
-            o_dth[i] = b
-            o_f[i] = f
 
 
 def _stream_index(shape, index_offset, start_index):
@@ -142,6 +92,7 @@ def noisy_count_steps(
     start_index=None,
     t_max=None,
     kernel="lanes",
+    model=None,
 ):
     """Steps taken from each point of T(H) before falling on rough terrain, capped at ``n_max``.
 
@@ -159,7 +110,9 @@ def noisy_count_steps(
     ``start_index``: integer array broadcast to the points' shape, each start's stream index (a
     tile's grid indices). No early capture: capture regions belong to the deterministic map.
     ``kernel``: ``"lanes"`` (default, :mod:`walker.lanes`) or ``"scalar"`` (one point at a time):
-    the same results bit for bit, as for :func:`walker.count_steps`.
+    the same results bit for bit, as for :func:`walker.count_steps`. ``model``: a
+    ``walker.models.Model`` (None: the paper's); a push-off feedback measures the stance energy
+    against the slope of the step it ends.
 
     **Returns** ``(steps, theta1_end, dtheta1_end, fall)`` as :func:`walker.count_steps`: steps
     taken (int16, 0..n_max), the last point of T(H) reached (where the failing step started, or the
@@ -179,6 +132,7 @@ def noisy_count_steps(
         start_index,
         t_max,
         kernel,
+        model,
     )
 
 
@@ -195,50 +149,58 @@ def noisy_count_steps_serial(
     start_index=None,
     t_max=None,
     kernel="lanes",
+    model=None,
 ):
     """:func:`noisy_count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
     return _noisy(
-        theta1, dtheta1, gamma, sigma, n_max, seed, settings, False, index_offset, start_index, t_max, kernel
+        theta1,
+        dtheta1,
+        gamma,
+        sigma,
+        n_max,
+        seed,
+        settings,
+        False,
+        index_offset,
+        start_index,
+        t_max,
+        kernel,
+        model,
     )
 
 
 def _noisy(
-    theta1, dtheta1, gamma, sigma, n_max, seed, settings, parallel, index_offset, start_index, t_max, kernel
+    theta1,
+    dtheta1,
+    gamma,
+    sigma,
+    n_max,
+    seed,
+    settings,
+    parallel,
+    index_offset,
+    start_index,
+    t_max,
+    kernel,
+    model,
 ):
-    gamma = _check_gamma(gamma)
     sigma = _check_sigma(sigma)
-    n_max = _check_n_max(n_max)
     key = _check_seed(seed)
-    if kernel not in ("lanes", "scalar"):
-        raise ValueError(f"kernel must be 'lanes' or 'scalar', got {kernel!r}")
-    a, b = _check_points(theta1, dtheta1)
-    s = _settings(settings, t_max)
-    shape = a.shape
-    idx = _stream_index(shape, index_offset, start_index)
-    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
-    o_s = np.empty(fa.size, dtype=np.int16)
-    o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
-    o_f = np.empty(fa.size, dtype=np.int8)
-    out = (o_s, o_th, o_dth, o_f)
-    if kernel == "lanes":
-        args = (fa, fb, idx, gamma, sigma, key, n_max, *s.args(), NO_CAPTURE, *out)
-        if parallel:
-            import numba
-
-            count_lanes_parallel(*args, parallel_blocks(fa.size, numba.get_num_threads()))
-        else:
-            count_lanes(fa, fb, idx, 0, 1, *args[3:])
-    elif parallel:
-        import numba
-
-        nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _noisy_parallel(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out, nblocks)
-    else:
-        _noisy_serial(fa, fb, idx, gamma, sigma, key, n_max, *s.args(), *out)
-    res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
-    if shape == ():
-        return int(res[0]), float(res[1]), float(res[2]), int(res[3])
-    return res
+    return count_driver(
+        theta1,
+        dtheta1,
+        gamma,
+        n_max,
+        t_max,
+        settings,
+        parallel,
+        NO_CAPTURE,
+        kernel,
+        model,
+        sigma,
+        key,
+        lambda shape: _stream_index(shape, index_offset, start_index),
+    )
 
 
 @njit(cache=True, nogil=True)

@@ -36,6 +36,7 @@ from numba.np.numpy_support import carray
 from ._jit import njit
 from .events import NEWTON_MAX, secant_start
 from .integrate import _C, _CY, _FM, _G, _H_MIN, _S, _SY, _V, _W, _X, _Y, WS_COLS, WS_ROWS
+from .models.equations import swing_coefficient, swing_start
 
 __all__ = [
     "LANES",
@@ -145,8 +146,9 @@ def _plane(lw, r):
 
 
 @njit(cache=True, nogil=True, fastmath=_FM)
-def lane_taylor(lw, ls, order):
-    """:func:`walker.integrate.taylor_coefficients` for every lane at once: from the states in rows
+def lane_taylor(lw, ls, order, mp):
+    """:func:`walker.integrate.taylor_coefficients` for every lane at once (the model's accelerations
+    from the same source, :mod:`walker.models.equations`, kernel parameters ``mp``): from the states in rows
     ``_LX, _LV, _LY, _LW`` of ``ls`` (``theta1 - gamma``, ``theta1'``, ``theta2``, ``theta2'`` per lane)
     fill ``lw[_X]``, ``lw[_Y]`` (shape (WS_COLS, LANES)) with the Taylor coefficients to degree
     ``order + 1``, bit for bit those of the single-point function."""
@@ -179,8 +181,7 @@ def lane_taylor(lw, ls, order):
         r0 = v * v - C[0, l]
         st[10, l] = r0
         st[11, l] = SY[0, l]
-        X[2, l] = 0.5 * S[0, l]
-        Y[2, l] = 0.5 * (S[0, l] + r0 * SY[0, l])
+        X[2, l], Y[2, l] = swing_start(S[0, l], r0, SY[0, l], Y[0, l], mp)
         V[1, l] = 2.0 * X[2, l]
         W[1, l] = 2.0 * Y[2, l]
     for k in range(1, order):
@@ -215,15 +216,12 @@ def lane_taylor(lw, ls, order):
                 st[8, l] += jy * syj
                 st[9, l] += C[j + 1, l] * syj
             j += 2
-        inv = 1.0 / ((k + 1) * (k + 2))
         kk = k + 2
         for l in range(LANES):
             sk = (st[0, l] + st[5, l]) / k
             ck = -(st[1, l] + st[6, l]) / k
             syk = (st[2, l] + st[7, l]) / k
-            q = st[10, l] * syk - 3.0 * ((st[4, l] + st[9, l]) + ck * st[11, l])
-            xk = sk * inv
-            yk = (sk + q) * inv
+            xk, yk = swing_coefficient(k, sk, ck, syk, st[4, l] + st[9, l], st[10, l], st[11, l], Y[k, l], mp)
             st[12, l] = sk
             st[13, l] = ck
             st[14, l] = syk

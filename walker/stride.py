@@ -8,30 +8,22 @@ inside dask tasks, one level of parallelism: dask's threads), :func:`count_steps
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from . import _checks
-from ._checks import gamma as _check_gamma
 from ._checks import n_max as _check_n_max
-from ._jit import njit, prange
-from .capture import NO_CAPTURE, CaptureIndex, capture_index, captured
+from .capture import NO_CAPTURE, CaptureIndex, capture_index
+from .feedback import energy_target
 from .integrate import (
-    DEFAULT_DT_SCAN,
-    DEFAULT_H_MAX,
-    DEFAULT_ORDER,
-    DEFAULT_T_MAX,
-    DEFAULT_TOL,
+    COUNTING_SETTINGS,
+    DEFAULT_SETTINGS,
     FALL_NONE,
-    MAX_ORDER,
-    WS_COLS,
-    WS_ROWS,
-    integrate_step,
+    IntegratorSettings,
+    check_settings,
 )
 from .lanes import count_lanes, count_lanes_parallel, parallel_blocks
-from .model import jump
+from .models import check_model
+from .stride_kernels import count_parallel, count_serial, heelstrike_many, orbit_kernel, stride_many
 
 __all__ = [
     "IntegratorSettings",
@@ -44,63 +36,23 @@ __all__ = [
     "orbit",
     "ORBIT_N_MAX",
     "check_settings",
+    "kernel_model",
 ]
 
 
-@dataclass(frozen=True)
-class IntegratorSettings:
-    """Accuracy knobs of the Taylor integrator.
-
-    ``order``: Taylor order (2..40); ``tol``: absolute bound on the last Taylor terms per step,
-    which sets the step size; ``h_max``: largest step (time units); ``t_max``: a step that has not
-    hit the ground by then is a fall (``FALL_TIMEOUT``); ``dt_scan``: longest sub-interval on which
-    the heelstrike function is scanned for sign changes and extrema.
-    """
-
-    order: int = DEFAULT_ORDER
-    tol: float = DEFAULT_TOL
-    h_max: float = DEFAULT_H_MAX
-    t_max: float = DEFAULT_T_MAX
-    dt_scan: float = DEFAULT_DT_SCAN
-
-    def __post_init__(self):
-        if not (isinstance(self.order, (int, np.integer)) and 2 <= self.order <= MAX_ORDER):
-            raise ValueError(f"integrator order must be an integer in [2, {MAX_ORDER}]")
-        for name in ("tol", "h_max", "t_max", "dt_scan"):
-            val = getattr(self, name)
-            if isinstance(val, bool) or not (
-                isinstance(val, (int, float)) and math.isfinite(val) and val > 0
-            ):
-                raise ValueError(f"integrator {name} must be a positive finite number, got {val!r}")
-
-    def args(self):
-        return (
-            int(self.order),
-            float(self.tol),
-            float(self.h_max),
-            float(self.t_max),
-            float(self.dt_scan),
-        )
+def kernel_model(model, gamma, settings=None):
+    """``(model, gamma, mp)``: the checked model (None: the paper's), the slope checked against the
+    model's range, and the kernels' parameter tuple at that slope (the feedback's target energy
+    resolved where the model has one: :func:`walker.feedback.energy_target`)."""
+    model = check_model(model)
+    gamma = model.check_gamma(gamma)
+    e = energy_target(model, gamma, settings) if model.feedback else 0.0
+    return model, gamma, model.kernel_params(e)
 
 
-DEFAULT_SETTINGS = IntegratorSettings()
-
-# The settings for step counting (count_steps over grids: the pipeline's steps stage), named apart
-# so that counting could be switched to a cheaper integrator without touching orbits and multipliers.
-# They are the defaults: on the 1024^2 rotated window at gamma 0.011, 0.016, 0.0178 and 0.019 (with
-# the pipeline's capture) every looser tolerance tried changed the counts of some points, where a
-# much tighter integrator sides with the default (docs/NUMERICS.md, "Settings for counting").
-COUNTING_SETTINGS = DEFAULT_SETTINGS
-
-
-def check_settings(value):
-    """``value``: None (the defaults) or an :class:`IntegratorSettings`, returned as is; ValueError
-    (one line) otherwise."""
-    if value is not None and not isinstance(value, IntegratorSettings):
-        raise ValueError(
-            f"settings must be a walker.IntegratorSettings or None, got {_checks.describe(value)}"
-        )
-    return value
+def _check_gamma(gamma, model=None):
+    """The slope checked for ``model`` (None: the paper's)."""
+    return check_model(model).check_gamma(gamma)
 
 
 def _settings(settings, t_max):
@@ -126,55 +78,25 @@ def _check_points(theta1, dtheta1):
     return a, b
 
 
-@njit(cache=True, nogil=True)
-def _stride_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws):
-    th1m, d1m, _, _, t, cause = integrate_step(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws)
-    if cause != FALL_NONE:
-        return np.nan, np.nan, t, cause
-    th1p, d1p, _, _ = jump(th1m, d1m)
-    return th1p, d1p, t, cause
-
-
-@njit(cache=True, nogil=True)
-def _stride_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out_th, out_dth, out_t, out_f):
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    for i in range(th.size):
-        a, b, t, f = _stride_one(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
-        out_th[i] = a
-        out_dth[i] = b
-        out_t[i] = t
-        out_f[i] = f
-
-
-@njit(cache=True, nogil=True)
-def _heelstrike_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, out, out_t, out_f):
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    for i in range(th.size):
-        a, b, c, d, t, f = integrate_step(th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws)
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
-        out_t[i] = t
-        out_f[i] = f
-
-
-def _stride_inputs(theta1, dtheta1, gamma, settings, t_max):
-    """The checked slope, the broadcast shape, the flat start arrays, the settings and the flat
-    outputs (next theta1, theta1', step time: float64; fall: int8) of a stride kernel call."""
-    gamma = _check_gamma(gamma)
+def _stride_inputs(theta1, dtheta1, gamma, settings, t_max, model=None):
+    """The checked slope, the model's kernel parameters, the broadcast shape, the flat start arrays,
+    the settings and the flat outputs (next theta1, theta1', step time: float64; fall: int8) of a
+    stride kernel call."""
+    s = _settings(settings, t_max)
+    _, gamma, mp = kernel_model(model, gamma, s)
     a, b = _check_points(theta1, dtheta1)
     fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
     out = (np.empty(fa.size), np.empty(fa.size), np.empty(fa.size), np.empty(fa.size, dtype=np.int8))
-    return gamma, a.shape, fa, fb, _settings(settings, t_max), out
+    return gamma, mp, a.shape, fa, fb, s, out
 
 
-def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None):
+def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None, model=None):
     """One step of the Poincare map S = T o U on T(H).
 
     **Arguments**: ``theta1``, ``dtheta1``: post-impact stance angle (rad) and rate (rad per unit
     time sqrt(l/g)); arrays broadcast together, scalars accepted. ``gamma``: slope (rad, in (0, 0.1)).
-    ``t_max``: time limit for the step (overrides ``settings.t_max``).
+    ``t_max``: time limit for the step (overrides ``settings.t_max``). ``model``: a
+    ``walker.models.Model`` (None: the paper's; its slopes may include 0).
 
     **Returns** ``(theta1_next, dtheta1_next, step_time, fall)`` with the broadcast shape:
     the next point of T(H) (NaN where the walker fell), the duration of the step (or the time at
@@ -182,85 +104,35 @@ def stride(theta1, dtheta1, gamma, *, t_max=None, settings=None):
     ``walker.FALL_CAUSES``). Points with ``theta1 <= 0`` are not on T(H): ``fall == FALL_INVALID``.
     Raises ``ValueError`` for non-finite inputs or ``gamma`` outside (0, 0.1).
     """
-    gamma, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(theta1, dtheta1, gamma, settings, t_max)
-    _stride_many(fa, fb, gamma, *s.args(), o1, o2, ot, of)
+    gamma, mp, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(
+        theta1, dtheta1, gamma, settings, t_max, model
+    )
+    stride_many(fa, fb, gamma, mp, s.args(), o1, o2, ot, of)
     res = (o1.reshape(shape), o2.reshape(shape), ot.reshape(shape), of.reshape(shape))
     if shape == ():
         return float(res[0]), float(res[1]), float(res[2]), int(res[3])
     return res
 
 
-def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None):
+def heelstrike(theta1, dtheta1, gamma, *, t_max=None, settings=None, model=None):
     """The flow U from T(H) to H: the pre-impact state of the first admissible heelstrike.
 
     **Returns** ``(state, step_time, fall)``: ``state`` has shape ``(..., 4)`` in the order
     ``(theta1-, theta1'-, theta2-, theta2'-)`` (where the walker fell: the state at which the fall
     was decided, NaN for decisions at t = 0), ``step_time`` and ``fall`` as in :func:`stride`.
     """
-    gamma = _check_gamma(gamma)
-    a, b = _check_points(theta1, dtheta1)
-    s = _settings(settings, t_max)
-    shape = a.shape
-    fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
+    gamma, mp, shape, fa, fb, s, (_, _, ot, of) = _stride_inputs(
+        theta1, dtheta1, gamma, settings, t_max, model
+    )
     out = np.empty((fa.size, 4))
-    ot = np.empty(fa.size)
-    of = np.empty(fa.size, dtype=np.int8)
-    _heelstrike_many(fa, fb, gamma, *s.args(), out, ot, of)
+    heelstrike_many(fa, fb, gamma, mp, s.args(), out, ot, of)
     return out.reshape(shape + (4,)), ot.reshape(shape), of.reshape(shape)
-
-
-@njit(cache=True, nogil=True)
-def _count_one(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap):
-    # cap: a walker.capture.CaptureIndex; an orbit that enters one of its regions is counted as
-    # walking n_max steps, its end state being the point the index gives.
-    steps = 0
-    cause = FALL_NONE
-    while steps < n_max:
-        a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
-        if f != FALL_NONE:
-            cause = f
-            break
-        th = a
-        dth = b
-        steps += 1
-        k = captured(th, dth, steps, n_max, cap)
-        if k >= 0:
-            return n_max, cap.points[k, 0], cap.points[k, 1], FALL_NONE
-    return steps, th, dth, cause
-
-
-@njit(cache=True, nogil=True)
-def _count_serial(th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, o_s, o_th, o_dth, o_f):
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    for i in range(th.size):
-        s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap)
-        o_s[i] = s
-        o_th[i] = a
-        o_dth[i] = b
-        o_f[i] = f
-
-
-@njit(cache=True, nogil=True, parallel=True)
-def _count_parallel(
-    th, dth, gamma, n_max, order, tol, h_max, t_max, dt_scan, cap, o_s, o_th, o_dth, o_f, nblocks
-):
-    # Points of the basin cost n_max strides and cluster in space: interleave the points over many
-    # blocks so that every thread gets a fair share of them.
-    n = th.size
-    for blk in prange(nblocks):
-        ws = np.zeros((WS_ROWS, WS_COLS))
-        for i in range(blk, n, nblocks):
-            s, a, b, f = _count_one(th[i], dth[i], gamma, n_max, order, tol, h_max, t_max, dt_scan, ws, cap)
-            o_s[i] = s
-            o_th[i] = a
-            o_dth[i] = b
-            o_f[i] = f
 
 
 def _capture_args(capture, n_max):
     """``capture`` (None, ``(points, radius)`` or ``(points, radius, periodic)``) as the kernels'
     :class:`walker.capture.CaptureIndex`."""
-    if capture is None:
+    if capture is None or capture is NO_CAPTURE:
         return NO_CAPTURE
     if isinstance(capture, CaptureIndex):  # built once for many calls (a grid's tiles)
         if capture.dims[2] == 0 and capture.dims[3] > capture.points.shape[0] - n_max + 1:
@@ -276,37 +148,43 @@ def _capture_args(capture, n_max):
 
 _KERNELS = ("lanes", "scalar")
 _NO_INDEX = np.zeros(0, dtype=np.uint64)
+_NO_KEY = np.uint64(0)
 
 
-def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=None, kernel="lanes"):
-    gamma = _check_gamma(gamma)
+def count_driver(
+    theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture, kernel, model, sigma, key, idx_of
+):
+    """The one step-counting driver of :func:`count_steps` and ``walker.noise.noisy_count_steps``
+    (``sigma == 0``: the deterministic map; ``idx_of(shape)`` gives the flat stream indices of the
+    starts under noise)."""
+    s = _settings(settings, t_max)
+    _, gamma, mp = kernel_model(model, gamma, s)
     n_max = _check_n_max(n_max)
     if kernel not in _KERNELS:
         raise ValueError(f"kernel must be one of {_KERNELS}, got {kernel!r}")
     cap = _capture_args(capture, n_max)
     a, b = _check_points(theta1, dtheta1)
-    s = _settings(settings, t_max)
     shape = a.shape
+    idx = _NO_INDEX if idx_of is None else idx_of(shape)
     fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
     o_s = np.empty(fa.size, dtype=np.int16)
     o_th, o_dth = np.empty(fa.size), np.empty(fa.size)
     o_f = np.empty(fa.size, dtype=np.int8)
     out = (o_s, o_th, o_dth, o_f)
+    args = (fa, fb, idx, gamma, sigma, key, n_max, mp, s.args(), cap, *out)
     if kernel == "lanes":
-        args = (fa, fb, _NO_INDEX, gamma, 0.0, np.uint64(0), n_max, *s.args(), cap, *out)
         if parallel:
             import numba
 
             count_lanes_parallel(*args, parallel_blocks(fa.size, numba.get_num_threads()))
         else:
-            count_lanes(args[0], args[1], args[2], 0, 1, *args[3:])
+            count_lanes(fa, fb, idx, 0, 1, *args[3:])
     elif parallel:
         import numba
 
-        nblocks = max(1, min(fa.size, 64 * numba.get_num_threads()))
-        _count_parallel(fa, fb, gamma, n_max, *s.args(), cap, *out, nblocks)
+        count_parallel(*args, max(1, min(fa.size, 64 * numba.get_num_threads())))
     else:
-        _count_serial(fa, fb, gamma, n_max, *s.args(), cap, *out)
+        count_serial(*args)
     res = (o_s.reshape(shape), o_th.reshape(shape), o_dth.reshape(shape), o_f.reshape(shape))
     if shape == ():
         return int(res[0]), float(res[1]), float(res[2]), int(res[3])
@@ -314,7 +192,17 @@ def _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture=Non
 
 
 def count_steps(
-    theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, parallel=True, capture=None, kernel="lanes"
+    theta1,
+    dtheta1,
+    gamma,
+    n_max,
+    *,
+    t_max=None,
+    settings=None,
+    parallel=True,
+    capture=None,
+    kernel="lanes",
+    model=None,
 ):
     """Steps taken from each point of T(H) before falling, capped at ``n_max``.
 
@@ -341,33 +229,21 @@ def count_steps(
 
     ``kernel``: ``"lanes"`` (default) advances ``walker.lanes.LANES`` points in lockstep
     (:mod:`walker.lanes`); ``"scalar"`` runs the single-point kernel, point after point. Both give
-    the same results bit for bit; the choice is there for benchmarks and cross-checks.
+    the same results bit for bit; the choice is there for benchmarks and cross-checks. ``model``: a
+    ``walker.models.Model`` (None: the paper's).
     """
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture, kernel)
+    return count_driver(
+        theta1, dtheta1, gamma, n_max, t_max, settings, parallel, capture, kernel, model, 0.0, _NO_KEY, None
+    )
 
 
 def count_steps_serial(
-    theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, capture=None, kernel="lanes"
+    theta1, dtheta1, gamma, n_max, *, t_max=None, settings=None, capture=None, kernel="lanes", model=None
 ):
     """:func:`count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
-    return _count(theta1, dtheta1, gamma, n_max, t_max, settings, False, capture, kernel)
-
-
-@njit(cache=True, nogil=True)
-def _orbit(th, dth, gamma, n, order, tol, h_max, t_max, dt_scan, out, out_t):
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    out[0, 0] = th
-    out[0, 1] = dth
-    for k in range(n):
-        a, b, t, f = _stride_one(th, dth, gamma, order, tol, h_max, t_max, dt_scan, ws)
-        out_t[k] = t
-        if f != FALL_NONE:
-            return k, f
-        th = a
-        dth = b
-        out[k + 1, 0] = th
-        out[k + 1, 1] = dth
-    return n, FALL_NONE
+    return count_driver(
+        theta1, dtheta1, gamma, n_max, t_max, settings, False, capture, kernel, model, 0.0, _NO_KEY, None
+    )
 
 
 # The longest orbit one call computes (steps; 160 MB of points), and the steps one kernel call takes:
@@ -376,19 +252,19 @@ ORBIT_N_MAX = 10_000_000
 _ORBIT_CHUNK = 4096
 
 
-def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
+def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None, model=None):
     """Iterate S ``n`` times from one point (``0 <= n <= ORBIT_N_MAX = 10^7``).
 
     **Returns** ``(points, step_times, fall)``: ``points`` of shape ``(k + 1, 2)`` with
     ``(theta1, theta1')`` on T(H) for the ``k <= n`` steps taken, their durations (length ``k``),
     and the cause code of the fall that stopped it (0 if all ``n`` steps were taken).
     """
-    gamma = _check_gamma(gamma)
+    s = _settings(settings, t_max)
+    _, gamma, mp = kernel_model(model, gamma, s)
     th, dth = _check_points(theta1, dtheta1)
     if th.shape != ():
         raise ValueError("orbit takes a single starting point")
     n = _checks.integer("n", n, 0, ORBIT_N_MAX)
-    s = _settings(settings, t_max)
     out = np.full((n + 1, 2), np.nan)
     out_t = np.full(n, np.nan)
     done, f = 0, FALL_NONE
@@ -396,7 +272,9 @@ def orbit(theta1, dtheta1, gamma, n, *, t_max=None, settings=None):
     while done < n:
         m = min(_ORBIT_CHUNK, n - done)
         # the kernel writes its start again (the same values) at row 0 of its slice
-        k, f = _orbit(out[done, 0], out[done, 1], gamma, m, *s.args(), out[done : done + m + 1], out_t[done:])
+        k, f = orbit_kernel(
+            out[done, 0], out[done, 1], gamma, m, mp, s.args(), out[done : done + m + 1], out_t[done:]
+        )
         done += k
         if f != FALL_NONE:
             break

@@ -48,11 +48,10 @@ from .integrate import (
     FALL_TIMEOUT,
     WS_COLS,
     WS_ROWS,
-    falls_backward,
     step_size,
     taylor_coefficients,
 )
-from .model import jump, section_state
+from .models.equations import falls_backward, impact, impact_jacobian, section_state, tangent_coefficient
 
 __all__ = ["stride_jacobian"]
 
@@ -63,7 +62,7 @@ _VS_ROWS = 6
 
 
 @njit(cache=True, nogil=True)
-def _tangent_coefficients(ws, vs, order, tang):
+def _tangent_coefficients(ws, vs, order, mp, tang):
     """Fill the rows ``_A0.._B1`` of ``vs`` with the Taylor coefficients (degree ``order + 1``) of the
     two tangent vectors started at the columns of ``tang`` (4x2, ``(a, a', b, b')``), on the step
     whose series ``taylor_coefficients`` left in ``ws``."""
@@ -97,9 +96,7 @@ def _tangent_coefficients(ws, vs, order, tang):
             q = 0.0
             for i in range(k + 1):
                 q += DR[i] * SY[k - i] + RC[i] * B[k - i]
-            inv = 1.0 / ((k + 1) * (k + 2))
-            A[k + 2] = ca * inv
-            B[k + 2] = (ca + q) * inv
+            A[k + 2], B[k + 2] = tangent_coefficient(k, ca, q, B[k], mp)
 
 
 @njit(cache=True, nogil=True)
@@ -114,11 +111,12 @@ def _advance_tangent(vs, n, tau, tang):
 
 
 @njit(cache=True, nogil=True)
-def _stride_jac_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, ws, vs, tang, jac):
+def _stride_jac_one(theta1, dtheta1, gamma, mp, cfg, ws, vs, tang, jac):
     """One stride with its Jacobian: returns ``(theta1+, theta1'+, t, cause)`` as
     ``walker.stride._stride_one`` and writes the 2x2 Jacobian of S into ``jac`` (NaN after a fall).
     The loop is :func:`walker.integrate.integrate_step`'s, step for step, plus the tangent flow."""
     nan = np.nan
+    order, tol, h_max, t_max, dt_scan = cfg
     jac[:, :] = nan
     if not (math.isfinite(theta1) and math.isfinite(dtheta1)) or theta1 <= 0.0:
         return nan, nan, 0.0, FALL_INVALID
@@ -136,8 +134,8 @@ def _stride_jac_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, w
     t = 0.0
     n = order + 1
     while True:
-        taylor_coefficients(x, v, y, w, order, ws)
-        _tangent_coefficients(ws, vs, order, tang)
+        taylor_coefficients(x, v, y, w, order, mp, ws)
+        _tangent_coefficients(ws, vs, order, mp, tang)
         h = step_size(X[order], Y[order], X[order + 1], Y[order + 1], order, tol, h_max)
         last = False
         if t + h >= t_max:
@@ -153,17 +151,16 @@ def _stride_jac_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, w
                 wm = _dpoly(Y, n, tau)
                 _advance_tangent(vs, n, tau, tang)
                 th_m = xm + gamma
-                th1p, d1p, _, _ = jump(th_m, vm)
+                th1p, d1p, _, _ = impact(th_m, vm, gamma, mp)
                 rate = 2.0 * vm - wm  # grad g . f, g = 2 theta1 - theta2
                 sx = math.sin(xm)
-                c = math.cos(2.0 * th_m)
-                s = math.sin(2.0 * th_m)
+                j11, j12, j21, j22 = impact_jacobian(th_m, vm, gamma, mp)
                 for col in range(2):
                     dt = -(2.0 * tang[0, col] - tang[2, col]) / rate
                     d_th = tang[0, col] + vm * dt
                     d_v = tang[1, col] + sx * dt
-                    jac[0, col] = -d_th
-                    jac[1, col] = -2.0 * s * vm * d_th + c * d_v
+                    jac[0, col] = j11 * d_th + j12 * d_v
+                    jac[1, col] = j21 * d_th + j22 * d_v
                 return th1p, d1p, t + tau, FALL_NONE
             if ev == EV_HIP:
                 return nan, nan, t + tau, FALL_CONTACT_AWAY if touched else FALL_HIP_GROUND
@@ -178,15 +175,13 @@ def _stride_jac_one(theta1, dtheta1, gamma, order, tol, h_max, t_max, dt_scan, w
 
 
 @njit(cache=True, nogil=True)
-def _stride_jac_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, o_th, o_dth, o_t, o_f, o_jac):
+def _stride_jac_many(th, dth, gamma, mp, cfg, o_th, o_dth, o_t, o_f, o_jac):
     ws = np.zeros((WS_ROWS, WS_COLS))
     vs = np.zeros((_VS_ROWS, WS_COLS))
     tang = np.zeros((4, 2))
     jac = np.zeros((2, 2))
     for i in range(th.size):
-        a, b, t, f = _stride_jac_one(
-            th[i], dth[i], gamma, order, tol, h_max, t_max, dt_scan, ws, vs, tang, jac
-        )
+        a, b, t, f = _stride_jac_one(th[i], dth[i], gamma, mp, cfg, ws, vs, tang, jac)
         o_th[i] = a
         o_dth[i] = b
         o_t[i] = t
@@ -194,7 +189,7 @@ def _stride_jac_many(th, dth, gamma, order, tol, h_max, t_max, dt_scan, o_th, o_
         o_jac[i] = jac
 
 
-def stride_jacobian(theta1, dtheta1, gamma, *, t_max=None, settings=None):
+def stride_jacobian(theta1, dtheta1, gamma, *, t_max=None, settings=None, model=None):
     """One step of S with its Jacobian, from the variational equations (module docstring).
 
     **Arguments** as :func:`walker.stride`. **Returns** ``(theta1_next, dtheta1_next, step_time,
@@ -204,9 +199,11 @@ def stride_jacobian(theta1, dtheta1, gamma, *, t_max=None, settings=None):
     """
     from .stride import _stride_inputs
 
-    gamma, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(theta1, dtheta1, gamma, settings, t_max)
+    gamma, mp, shape, fa, fb, s, (o1, o2, ot, of) = _stride_inputs(
+        theta1, dtheta1, gamma, settings, t_max, model
+    )
     oj = np.empty((fa.size, 2, 2))
-    _stride_jac_many(fa, fb, gamma, *s.args(), o1, o2, ot, of, oj)
+    _stride_jac_many(fa, fb, gamma, mp, s.args(), o1, o2, ot, of, oj)
     res = (
         o1.reshape(shape),
         o2.reshape(shape),
