@@ -85,6 +85,17 @@ _EXPORTS_BY_MODULE = {
         "periodic_orbit",
         "short_period_orbit",
     ),
+    "parameter_sweep": (
+        "ParameterCrisis",
+        "ParameterFlip",
+        "ParameterSweep",
+        "follow_parameter",
+        "model_at",
+        "parameter_crisis",
+        "parameter_flips",
+        "parameter_sweep",
+    ),
+    "feedback": ("energy_target", "find_gait"),
     "refine": ("AuditSummary", "TileResult", "audit_summary", "refine_tile"),
     "separatrix": ("bisect_separatrix", "saddle_branches"),
     "stride": (

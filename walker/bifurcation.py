@@ -25,12 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from ._checks import gamma as _check_gamma
 from ._checks import integer as _check_int
 from ._checks import positive as _check_positive
 from .attractor import attractor, perturbed_starts
 from .orbits import _slopes
-from .stride import ORBIT_N_MAX, count_steps_serial, orbit, stride
+from .stride import ORBIT_N_MAX, _check_gamma, count_steps_serial, orbit, stride
 from .stride import check_settings as _check_settings
 
 __all__ = [
@@ -103,7 +102,9 @@ class LifetimeFit:
     n: int
 
 
-def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, max_period=64, settings=None):
+def follow_attractor(
+    gammas, n_transient, n_samples, *, seed=None, start=None, max_period=64, settings=None, model=None
+):
     """Sweep the attractor over ``gammas`` (in the given order).
 
     Each attractor starts from the last sample of the previous gamma's (``start``, or the default of
@@ -111,7 +112,7 @@ def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, m
     default start is tried once more. A slope where both fall, or where no start exists (no period-1
     gait to start from), is recorded as fallen. **Returns** :class:`AttractorSweep`.
     """
-    gammas = _slopes("gammas", gammas)
+    gammas = _slopes("gammas", gammas, model)
     # Checked here, not left to attractor(): its ValueErrors are caught below as "fell".
     n_transient = _check_int("n_transient", n_transient, 0, ORBIT_N_MAX)
     n_samples = _check_int("n_samples", n_samples, 1, ORBIT_N_MAX)
@@ -128,11 +129,22 @@ def follow_attractor(gammas, n_transient, n_samples, *, seed=None, start=None, m
     z = start
     for i, g in enumerate(gammas):
         try:
-            a = attractor(g, n_transient, n_samples, seed, start=z, max_period=max_period, settings=settings)
+            a = attractor(
+                g,
+                n_transient,
+                n_samples,
+                seed,
+                start=z,
+                max_period=max_period,
+                settings=settings,
+                model=model,
+            )
             if a.fell and z is not None:
                 # The previous attractor can lie outside this slope's basin (coarse sweeps): retry
                 # from the default start near the period-1 gait.
-                a = attractor(g, n_transient, n_samples, seed, max_period=max_period, settings=settings)
+                a = attractor(
+                    g, n_transient, n_samples, seed, max_period=max_period, settings=settings, model=model
+                )
         except ValueError:
             fell[i], z = True, None
             continue
@@ -211,11 +223,11 @@ def logistic_step(r):
     return step
 
 
-def walker_step(gamma, *, settings=None):
+def walker_step(gamma, *, settings=None, model=None):
     """The stride map S at ``gamma`` as a map callable on ``(m, 2)`` points; escaped: a fall."""
 
     def step(z):
-        a, b, _, f = stride(z[:, 0], z[:, 1], gamma, settings=settings)
+        a, b, _, f = stride(z[:, 0], z[:, 1], gamma, settings=settings, model=model)
         return np.stack([a, b], axis=-1), f != 0
 
     return step
@@ -224,13 +236,13 @@ def walker_step(gamma, *, settings=None):
 _COUNT_CAP = 32767  # the largest cap count_steps accepts (int16 counts)
 
 
-def transient_lifetimes(gamma, starts, n_max, *, settings=None):
+def transient_lifetimes(gamma, starts, n_max, *, settings=None, model=None):
     """Steps taken before falling at ``gamma`` from each of ``starts`` ``(m, 2)``, capped at
     ``n_max`` (a value of n_max is censored). Returns int64 ``(m,)``.
 
     Runs the compiled step counter in chunks of at most 32767 steps, restarting the survivors from
     where they stopped, so ``n_max`` is not limited by its int16 counts."""
-    _check_gamma(gamma)
+    _check_gamma(gamma, model)
     left = _check_int("n_max", n_max, 0)
     _check_settings(settings)
     z = _checks.points("starts", starts)
@@ -238,7 +250,9 @@ def transient_lifetimes(gamma, starts, n_max, *, settings=None):
     alive = np.arange(z.shape[0])
     while left > 0 and alive.size:
         cap = min(left, _COUNT_CAP)
-        steps, th, dth, _ = count_steps_serial(z[alive, 0], z[alive, 1], gamma, cap, settings=settings)
+        steps, th, dth, _ = count_steps_serial(
+            z[alive, 0], z[alive, 1], gamma, cap, settings=settings, model=model
+        )
         total[alive] += steps
         walking = steps >= cap
         z[alive, 0], z[alive, 1] = th, dth
@@ -259,10 +273,10 @@ class EscapePaths:
     lifetimes: np.ndarray
 
 
-def escape_paths(gamma, starts, n_max, n_back=3, *, settings=None):
+def escape_paths(gamma, starts, n_max, n_back=3, *, settings=None, model=None):
     """Replay the orbits from ``starts`` ``(m, 2)`` at ``gamma`` (up to ``n_max`` steps) and keep the
     last ``n_back`` points before each fall. **Returns** :class:`EscapePaths`."""
-    _check_gamma(gamma)
+    _check_gamma(gamma, model)
     n_max = _check_int("n_max", n_max, 0, ORBIT_N_MAX)
     n_back = _check_int("n_back", n_back, 1)
     _check_settings(settings)
@@ -271,21 +285,21 @@ def escape_paths(gamma, starts, n_max, n_back=3, *, settings=None):
     causes = np.zeros(z.shape[0], dtype=int)
     life = np.zeros(z.shape[0], dtype=np.int64)
     for i, (a, b) in enumerate(z):
-        pts, _, cause = orbit(a, b, gamma, int(n_max), settings=settings)
+        pts, _, cause = orbit(a, b, gamma, int(n_max), settings=settings, model=model)
         tail = pts[-n_back:]
         last[i, n_back - tail.shape[0] :] = tail
         causes[i], life[i] = cause, pts.shape[0] - 1
     return EscapePaths(last, causes, life)
 
 
-def attractor_survives(gamma, start, n_steps, n_seeds, *, noise=1e-9, seed=0, settings=None):
+def attractor_survives(gamma, start, n_steps, n_seeds, *, noise=1e-9, seed=0, settings=None, model=None):
     """The crisis criterion (module docstring): ``n_seeds`` points evenly along ``start``
     (``(m, 2)`` attractor samples of a slightly smaller slope), perturbed by ``noise`` rad
     (``default_rng(seed)``), all take ``n_steps`` steps at ``gamma``. Returns bool."""
     n_steps = _check_int("n_steps", n_steps, 0)
     n_seeds = _check_int("n_seeds", n_seeds, 1)
     z = perturbed_starts(start, n_seeds, noise, seed)
-    return bool(np.all(transient_lifetimes(gamma, z, n_steps, settings=settings) >= n_steps))
+    return bool(np.all(transient_lifetimes(gamma, z, n_steps, settings=settings, model=model) >= n_steps))
 
 
 def locate_crisis(
@@ -301,18 +315,21 @@ def locate_crisis(
     noise=1e-9,
     seed=0,
     settings=None,
+    model=None,
 ):
     """Boundary crisis of the walker by :func:`bisect_crisis` on :func:`attractor_survives`.
 
     The starts are samples of the attractor at ``gamma_ref`` (below the crisis). **Returns** a
     :class:`Crisis` with ``hi - lo <= tol``. Raises ``ValueError`` if the attractor at gamma_ref fell.
     """
-    ref = attractor(gamma_ref, n_transient, n_samples, seed, settings=settings)
+    ref = attractor(gamma_ref, n_transient, n_samples, seed, settings=settings, model=model)
     if ref.fell:
         raise ValueError(f"no attractor at gamma_ref={gamma_ref}")
 
     def survives(g):
-        return attractor_survives(g, ref.points, n_steps, n_seeds, noise=noise, seed=seed, settings=settings)
+        return attractor_survives(
+            g, ref.points, n_steps, n_seeds, noise=noise, seed=seed, settings=settings, model=model
+        )
 
     a, b = bisect_crisis(survives, lo, hi, tol)
     text = (

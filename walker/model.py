@@ -104,18 +104,28 @@ def contact_rate(dtheta1, dtheta2):
 
 
 @njit(cache=True, nogil=True)
-def _jump_many(theta1, dtheta1, out1, out2):
+def _jump_many(theta1, dtheta1, gamma, mp, out1, out2):
     for i in range(theta1.size):
-        a, b, _, _ = jump(theta1[i], dtheta1[i])
+        a, b, _, _ = _eq.impact(theta1[i], dtheta1[i], gamma, mp)
         out1[i] = a
         out2[i] = b
 
 
-def jump_points(theta1_minus, dtheta1_minus):
-    """:func:`jump` on arrays: the post-impact ``(theta1+, theta1'+)`` on T(H) of heelstrike points
-    ``(theta1-, theta1'-)`` (rad, rad per sqrt(l/g)); arrays broadcast together."""
+def jump_points(theta1_minus, dtheta1_minus, gamma=None, *, model=None):
+    """The jump on arrays: the post-impact ``(theta1+, theta1'+)`` on T(H) of heelstrike points
+    ``(theta1-, theta1'-)`` (rad, rad per sqrt(l/g)); arrays broadcast together. ``model``: a
+    ``walker.models.Model`` (None: the paper's :func:`jump`, which needs no slope); a model with a
+    push-off needs the slope ``gamma`` (rad: its feedback measures the energy against it)."""
     a, b = np.broadcast_arrays(np.asarray(theta1_minus, dtype=float), np.asarray(dtheta1_minus, dtype=float))
     fa, fb = np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel()
     o1, o2 = np.empty(fa.size), np.empty(fa.size)
-    _jump_many(fa, fb, o1, o2)
+    if model is None or model.is_passive:
+        g, mp = 0.0 if gamma is None else float(gamma), _PAPER
+    else:
+        if gamma is None:
+            raise ValueError(f"jump_points for {model.label()} needs the slope gamma")
+        from .stride import kernel_model  # the feedback's target energy is resolved by the drivers
+
+        _, g, mp = kernel_model(model, gamma)
+    _jump_many(fa, fb, g, mp, o1, o2)
     return o1.reshape(a.shape), o2.reshape(a.shape)

@@ -73,6 +73,7 @@ def crisis_sweep(
     n_lifetimes: int,
     lifetime_n_max: int,
     settings=None,
+    model=None,
 ) -> CrisisSweep:
     """Attractors over ``gammas``, ``n_doublings`` period doublings, gamma_c bisected to
     ``crisis_tol`` inside ``crisis_bracket`` with the criterion (``crisis_seeds`` perturbed samples of
@@ -81,17 +82,21 @@ def crisis_sweep(
 
     **Returns** :class:`CrisisSweep`. A bracket that does not hold, or no attractor at
     ``gamma_ref``, gives NaN for gamma_c and the lifetimes, with the reason in ``crisis_error``.
+    ``model``: a ``walker.models.Model`` (None: the paper's); the sweep along one of its parameters
+    instead of the slope is :func:`walker.parameter_sweep`.
     """
     gam = np.asarray(gammas, dtype=float)
-    sweep = follow_attractor(gam, n_transient, n_samples, seed=0, settings=settings)
-    cascade = period_doubling_cascade(n_doublings, settings=settings) if n_doublings else None
-    ref = attractor(gamma_ref, n_transient, n_samples, 0, settings=settings)
+    sweep = follow_attractor(gam, n_transient, n_samples, seed=0, settings=settings, model=model)
+    cascade = period_doubling_cascade(n_doublings, settings=settings, model=model) if n_doublings else None
+    ref = attractor(gamma_ref, n_transient, n_samples, 0, settings=settings, model=model)
     lo = hi = float("nan")
     error = "no attractor"
     if not ref.fell:
 
         def survives(g):
-            return attractor_survives(g, ref.points, crisis_steps, crisis_seeds, settings=settings)
+            return attractor_survives(
+                g, ref.points, crisis_steps, crisis_seeds, settings=settings, model=model
+            )
 
         try:
             lo, hi = bisect_crisis(survives, crisis_bracket[0], crisis_bracket[1], crisis_tol)
@@ -104,7 +109,7 @@ def crisis_sweep(
     if np.isfinite(gamma_c):
         starts = perturbed_starts(ref.points, n_lifetimes, LIFETIME_NOISE, 0)
         for k, g in enumerate(above):
-            t = transient_lifetimes(g, starts, lifetime_n_max, settings=settings).astype(float)
+            t = transient_lifetimes(g, starts, lifetime_n_max, settings=settings, model=model).astype(float)
             life[k], life_err[k] = t.mean(), t.std(ddof=1) / np.sqrt(t.size) if t.size > 1 else np.nan
     ok = np.isfinite(life) & (life > 0) & (life < lifetime_n_max)
     fit = fit_lifetime_exponent(above[ok], life[ok], gamma_c) if ok.sum() >= 2 else None
