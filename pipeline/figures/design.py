@@ -1,0 +1,154 @@
+"""Figures of task=design: the objective over the searched parameters and the mechanism picture of the
+best design beside the passive walker.
+
+:func:`design_figures` takes what the task found (plain rows of the evaluations, the box, the summary)
+and the opened stores of the mechanism (``steps`` and ``preimage`` of the passive walker and of the
+best design, with the analytic W^cs and W^cu curves computed by the task): figures only draw.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from walker.frames import to_frame
+
+from .base import new_figure, save
+from .panels import letter, set_window
+from .stores import frame_of, grid_array, grid_extent, grid_window
+from .style import COLOR_B, COLOR_WCS, LABEL_B, LABEL_WCS
+
+__all__ = ["design_figures"]
+
+SYMBOLS = {"hip_stiffness": "k", "push_off": "P", "push_off_gain": r"\kappa"}
+NAMES = {"basin_share": "share of the window in B", "lifetime": "mean steps to fall"}
+COLOR_WCU = "#1f4fd1"  # blue: W^cu
+COLOR_PRE = "#f0b25c"  # orange: T^-1(D)
+
+
+def _axis_label(name: str) -> str:
+    return f"${SYMBOLS[name]}$"
+
+
+def _objective_figure(rows, axes, summary):
+    free = [k for k, (lo, hi) in axes.items() if hi > lo]
+    kind = summary["objective"]
+    title = rf"design at $\gamma={summary['gamma']:g}$: {NAMES[kind]}"
+    if kind == "lifetime":
+        title += rf" at $\sigma={summary['sigma']:g}$"
+    val = np.array([r["objective"] for r in rows], dtype=float)
+    err = np.array([r["error"] for r in rows], dtype=float)
+    plane = [k for k in ("hip_stiffness", "push_off") if k in free]
+    ncol = len(free) + (1 if len(plane) == 2 else 0)
+    fig = new_figure(3.6 * max(ncol, 1), 3.4)
+    axs = np.atleast_1d(fig.subplots(1, max(ncol, 1)))
+    i = 0
+    if len(plane) == 2:
+        ax = axs[0]
+        x = np.array([r[plane[0]] for r in rows])
+        y = np.array([r[plane[1]] for r in rows])
+        ok = np.isfinite(val)
+        sc = ax.scatter(x[ok], y[ok], c=val[ok], cmap="viridis", s=40, edgecolors="k", linewidths=0.3)
+        ax.scatter(x[~ok], y[~ok], marker="x", c="0.5", s=25, label="no gait")
+        b = summary["best"]
+        ax.plot(b[plane[0]], b[plane[1]], "*", color="red", ms=14, mec="k", label="best")
+        fig.colorbar(sc, ax=ax, label=NAMES[kind])
+        ax.set_xlabel(_axis_label(plane[0]))
+        ax.set_ylabel(_axis_label(plane[1]))
+        ax.legend(loc="best", fontsize=7)
+        letter(ax, "A")
+        i = 1
+    for k in free:
+        ax = axs[i]
+        x = np.array([r[k] for r in rows])
+        order = np.argsort(x, kind="stable")
+        ax.errorbar(x[order], val[order], yerr=err[order], fmt="o", ms=4, capsize=2, color="0.25")
+        ax.axhline(summary["passive"], color=COLOR_B, ls="--", lw=1, label="passive walker")
+        ax.plot(summary["best"][k], summary["value"], "*", color="red", ms=12, mec="k", label="best")
+        ax.set_xlabel(_axis_label(k))
+        ax.set_ylabel(NAMES[kind])
+        ax.legend(loc="best", fontsize=7)
+        letter(ax, "ABCD"[i])
+        i += 1
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def _basin_panel(ax, steps, curve, gamma, title):
+    frame = frame_of(steps)
+    inb = grid_array(steps, "in_basin").astype(float)
+    inb[inb == 0] = np.nan
+    ax.imshow(
+        inb,
+        origin="lower",
+        extent=grid_extent(steps),
+        aspect="auto",
+        cmap=ListedColormap([COLOR_B]),
+        interpolation="nearest",
+    )
+    th, d = curve
+    x, y = to_frame(th, d, frame)
+    ax.plot(x, y, color=COLOR_WCS, lw=1.3)
+    set_window(ax, grid_window(steps), frame)
+    ax.set_title(title, fontsize=9)
+
+
+def _preimage_panel(ax, pre, curve, title):
+    inside = grid_array(pre, "in_preimage").astype(float)
+    inside[inside == 0] = np.nan
+    ax.imshow(
+        inside,
+        origin="lower",
+        extent=grid_extent(pre),
+        aspect="auto",
+        cmap=ListedColormap([COLOR_PRE]),
+        interpolation="nearest",
+    )
+    th, d = curve
+    ax.plot(th, d, color=COLOR_WCU, lw=1.3)
+    set_window(ax, grid_window(pre), "heelstrike")
+    ax.set_title(title, fontsize=9)
+
+
+def _mechanism_figure(mech, summary):
+    g = summary["gamma"]
+    fig = new_figure(8.4, 7.2)
+    axs = fig.subplots(2, 2)
+    labels = {"passive": "passive walker", "best": summary["best_label"]}
+    for j, which in enumerate(("passive", "best")):
+        _basin_panel(axs[0, j], mech[which]["steps"], mech["curves"]["wcs"], g, f"B: {labels[which]}")
+        _preimage_panel(
+            axs[1, j], mech[which]["preimage"], mech["curves"]["wcu"], rf"$T^{{-1}}(D)$ on H: {labels[which]}"
+        )
+    for ax, let in zip(axs.ravel(), "ABCD", strict=True):
+        letter(ax, let)
+    axs[0, 1].legend(
+        handles=[Patch(color=COLOR_B, label=LABEL_B), Line2D([], [], color=COLOR_WCS, label=LABEL_WCS)],
+        loc="upper right",
+        fontsize=7,
+    )
+    axs[1, 1].legend(
+        handles=[
+            Patch(color=COLOR_PRE, label=r"$T^{-1}(D)$"),
+            Line2D([], [], color=COLOR_WCU, label=r"$W^{cu}\cap H$"),
+        ],
+        loc="upper right",
+        fontsize=7,
+    )
+    fig.suptitle(
+        rf"$\gamma={g:g}$: the basin B on T(H) (top) and $T^{{-1}}(D)$ with $W^{{cu}}$ on H (bottom)",
+        fontsize=10,
+    )
+    return fig
+
+
+def design_figures(rows, axes, summary, mech, outdir) -> list:
+    """Write the design figures into ``outdir``; returns the PNG paths. ``mech`` (None: no mechanism
+    figure, e.g. on level ground, where the passive walker has no basin) holds the stores."""
+    tag = f"gamma{summary['gamma']:g}_{summary['objective']}"
+    paths = [save(_objective_figure(rows, axes, summary), outdir, f"design_objective_{tag}")[0]]
+    if mech is not None:
+        paths.append(save(_mechanism_figure(mech, summary), outdir, f"design_mechanism_{tag}")[0])
+    return paths
