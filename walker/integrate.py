@@ -61,6 +61,8 @@ __all__ = [
     "flow_step",
     "falls_backward",
     "integrate_step",
+    "integrate_state",
+    "STOPPED",
 ]
 
 MAX_ORDER = 40
@@ -272,18 +274,35 @@ def integrate_step(theta1, dtheta1, gamma, mp, cfg, ws):
     where the fall was decided (NaN for the t = 0 decisions), the time of the fall, and its cause code.
     """
     nan = np.nan
-    order, tol, h_max, t_max, dt_scan = cfg
     if not (math.isfinite(theta1) and math.isfinite(dtheta1)) or theta1 <= 0.0:
         return nan, nan, nan, nan, 0.0, FALL_INVALID
     if falls_backward(theta1, dtheta1, gamma):
         return nan, nan, nan, nan, 0.0, FALL_BACKWARD
     th1, v, y, w = section_state(theta1, dtheta1)
-    x = th1 - gamma
+    return integrate_state(th1, v, y, w, gamma, mp, cfg, ws, 0.0, math.inf)
+
+
+# integrate_state's cause when it stopped at t_stop (no heelstrike and no fall before).
+STOPPED = -1
+
+
+@njit(cache=True, nogil=True)
+def integrate_state(theta1, dtheta1, theta2, dtheta2, gamma, mp, cfg, ws, t0, t_stop):
+    """The flow from the full state ``(theta1, theta1', theta2, theta2')`` at time ``t0`` (a point
+    inside a step, as after a push) to the first admissible heelstrike, or to ``t_stop`` if that comes
+    first (``math.inf``: never). Returns ``(theta1, theta1', theta2, theta2', t, cause)`` as
+    :func:`integrate_step`, with ``cause == STOPPED`` and the state at ``t_stop`` when it stopped
+    there; ``t_max`` (of ``cfg``) counts from the step's start, time 0."""
+    order, tol, h_max, t_max, dt_scan = cfg
+    x = theta1 - gamma
+    v = dtheta1
+    y = theta2
+    w = dtheta2
     X = ws[_X]
     Y = ws[_Y]
     G = ws[_G]
     touched = False
-    t = 0.0
+    t = t0
     n = order + 1  # degree of the position polynomials
     while True:
         taylor_coefficients(x, v, y, w, order, mp, ws)
@@ -292,6 +311,10 @@ def integrate_step(theta1, dtheta1, gamma, mp, cfg, ws):
         if t + h >= t_max:
             h = t_max - t
             last = True
+        stop = t + h >= t_stop
+        if stop:
+            h = t_stop - t
+            last = False
         x_end, v_end = _poly2(X, n, h)
         th_end = x_end + gamma
         if th_end < 0.0:
@@ -318,6 +341,8 @@ def integrate_step(theta1, dtheta1, gamma, mp, cfg, ws):
         x, v = x_end, v_end
         y, w = _poly2(Y, n, h)
         t += h
+        if stop:
+            return x + gamma, v, y, w, t_stop, STOPPED
         if last:
             return x + gamma, v, y, w, t, FALL_TIMEOUT
         if x > 0.0 and v > 0.0:
