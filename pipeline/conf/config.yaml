@@ -2,6 +2,7 @@
 # this file picks the group defaults. Every key is documented in docs/configuration.md.
 defaults:
   - walkbasin_schema
+  - model: simplest
   - grid: default
   - dask: local
   - terrain: default

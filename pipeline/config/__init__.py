@@ -1,8 +1,8 @@
 """The configuration: schema (with each field's check and documentation), presets, validation,
 Hydra composition and the preflight probes.
 
-Lowest layer of the pipeline: it imports only :mod:`walker` (for the paper's windows and the
-integrator settings) and Hydra/OmegaConf.
+Lowest layer of the pipeline: it imports only :mod:`walker` (for the paper's windows, the models'
+parameter tables and the integrator settings) and Hydra/OmegaConf.
 """
 
 from .checks import ConfigError, suggestion
@@ -16,6 +16,7 @@ from .grids import (
     with_terrain_grid,
 )
 from .keys import known_keys, unknown_key_message
+from .model import MODEL_KEYS, model_of, model_overrides, model_params, model_record
 from .presets import CONF_DIR, known_grids, known_presets
 from .schema import (
     BASIN_STAGES,
@@ -25,6 +26,7 @@ from .schema import (
     Config,
     ContactConf,
     DaskConf,
+    DesignConf,
     ExperimentConf,
     FiguresConf,
     GridConf,
@@ -32,6 +34,7 @@ from .schema import (
     LinearizedConf,
     ManifoldsConf,
     MetricsConf,
+    ModelConf,
     OutputConf,
     PreimageConf,
     StepsConf,
@@ -63,6 +66,13 @@ __all__ = [
     "TerrainConf",
     "FiguresConf",
     "ExperimentConf",
+    "ModelConf",
+    "DesignConf",
+    "MODEL_KEYS",
+    "model_of",
+    "model_overrides",
+    "model_params",
+    "model_record",
     "compose",
     "compose_plain",
     "register",

@@ -39,6 +39,7 @@ QUICK_FORMS = (
     ("+experiment=smoke task=crisis", "the crisis sweep on a few slopes: a minute or two"),
     ("+experiment=smoke", "every figure of the paper on tiny grids"),
     ("task=terrain terrain=smoke grid=smoke", "rough terrain in seconds"),
+    ("model=controlled model.hip_stiffness=0.5 grid=smoke", "the controlled walker (hip spring k=0.5)"),
     ("gamma=0.016,0.019 --multirun", "one job per slope, sharing the cache"),
 )
 

@@ -10,10 +10,17 @@ from __future__ import annotations
 import os
 import uuid
 
-from .checks import fail
+from .checks import ConfigError, fail
 from .roots import ROOT_REFUSED, is_fs_root, is_url, normalize_root
 
-__all__ = ["preflight", "check_root", "check_run_dirs", "check_scheduler", "SCHEDULER_TIMEOUT"]
+__all__ = [
+    "preflight",
+    "check_model_gait",
+    "check_root",
+    "check_run_dirs",
+    "check_scheduler",
+    "SCHEDULER_TIMEOUT",
+]
 
 SCHEDULER_TIMEOUT = 5.0  # seconds for a dask scheduler to complete its handshake and say who it is
 
@@ -124,9 +131,30 @@ def check_scheduler(key: str, address: str, timeout: float = SCHEDULER_TIMEOUT) 
         )
 
 
+def check_model_gait(c: dict) -> None:
+    """A model with push-off feedback (``model.push_off_gain > 0``) needs the period-1 gait the
+    feedback holds, at ``gamma`` and at each of ``experiment.gammas``
+    (:func:`walker.feedback.energy_target`: compiles and runs numba kernels, so only here, and only
+    for such a model). Raises :class:`ConfigError` (one line) where there is none."""
+    from .model import model_of
+
+    model = model_of(c)
+    if not model.feedback:
+        return
+    from walker.feedback import energy_target
+
+    for key, g in [("gamma", c["gamma"]), *(("experiment.gammas", g) for g in c["experiment"]["gammas"])]:
+        try:
+            energy_target(model, g)
+        except ValueError as exc:
+            raise ConfigError(f"config error: model.push_off_gain at {key}={g:g}: {exc}") from None
+
+
 def preflight(c: dict, *, check_dask: bool = True) -> None:
-    """The probes of a validated plain config: ``output.root`` writable; with ``check_dask``, a
-    scheduler at ``dask.address`` (when set). Raises :class:`ConfigError`."""
+    """The probes of a validated plain config: ``output.root`` writable; the gait a feedback model
+    needs (:func:`check_model_gait`); with ``check_dask``, a scheduler at ``dask.address`` (when
+    set). Raises :class:`ConfigError`."""
     check_root("output.root", c["output"]["root"])
+    check_model_gait(c)
     if check_dask and c["dask"]["address"]:
         check_scheduler("dask.address", c["dask"]["address"])

@@ -75,8 +75,9 @@ def _get(c: dict, dotted: str):
     return c
 
 
-# Sections that say what to run, where and how, read by every run: always checked.
-RUN_SECTIONS = ("output", "dask", "figures", "experiment")
+# Sections that say what to run, where and how, read by every run: always checked (every store
+# depends on the model: its key holds it).
+RUN_SECTIONS = ("model", "output", "dask", "figures", "experiment")
 
 
 def _always(name: str) -> bool:

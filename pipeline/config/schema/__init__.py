@@ -29,6 +29,7 @@ from .analysis import (
     TerrainConf,
 )
 from .fields import MAX_POINTS, MAX_TILES, SLOPE, meta
+from .model import DesignConf, ModelConf
 from .run import (
     FRAMES,
     DaskConf,
@@ -62,10 +63,14 @@ __all__ = [
     "TerrainConf",
     "FiguresConf",
     "ExperimentConf",
+    "ModelConf",
+    "DesignConf",
     "Config",
     "integrator_settings",
 ]
 
+# TODO(task=design): add "design" here with its task (pipeline/tasks/design.py); the design section is
+# in the schema already (schema/model.py: DesignConf), checked whenever every section is.
 TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain")
 # Per-gamma data stages of task=basin, in order.
 BASIN_STAGES = ("steps", "attractor", "manifolds", "preimage", "linearized", "contact", "metrics")
@@ -79,6 +84,7 @@ class Config:
         default_factory=list,
         metadata=meta("the stages of task=basin", ListOf(Choice(BASIN_STAGES), empty="empty = all")),
     )
+    model: ModelConf = field(default_factory=ModelConf)
     grid: GridConf = field(default_factory=GridConf)
     steps: StepsConf = field(default_factory=StepsConf)
     integrator: IntegratorConf = field(default_factory=IntegratorConf)
@@ -94,3 +100,4 @@ class Config:
     terrain: TerrainConf = field(default_factory=TerrainConf)
     figures: FiguresConf = field(default_factory=FiguresConf)
     experiment: ExperimentConf = field(default_factory=ExperimentConf)
+    design: DesignConf = field(default_factory=DesignConf)

@@ -2,15 +2,40 @@
 
 from __future__ import annotations
 
-from ..checks import Number, fail
+from dataclasses import dataclass
 
-__all__ = ["MAX_POINTS", "MAX_TILES", "SLOPE", "meta", "check_tiling"]
+from ..checks import Check, fail, number
+
+__all__ = ["MAX_POINTS", "MAX_TILES", "SLOPE", "Slope", "meta", "check_tiling"]
 
 # Sizes beyond these are mistakes, not experiments: the 2-D coordinates alone of 8192^2 points take
 # 1 GiB, and every tile is one dask task and one file per variable.
 MAX_POINTS = 8192 * 8192
 MAX_TILES = 65536
-SLOPE = Number(0.0, 0.1, lo_open=True, hi_open=True, what="a finite slope")
+
+
+@dataclass(frozen=True)
+class Slope(Check):
+    """A slope (rad) in the selected model's range (``walker.models.Model.check_gamma``): (0, 0.1) for
+    the paper's passive walker, [0, 0.1) for one that walks on level ground (model=controlled)."""
+
+    text: str = "a finite slope in (0, 0.1) for model=simplest, [0, 0.1) for model=controlled"
+
+    def __call__(self, key, value, cfg):
+        from walker.models import MODELS, simplest
+
+        name = (cfg.get("model") or {}).get("name") if isinstance(cfg, dict) else None
+        model = MODELS[name]() if name in MODELS else simplest()
+        lo = "(" if model.slope_open_below else "["
+        allowed = f"a finite slope in {lo}0, 0.1) for model {model.name}"
+        number(key, value, allowed)
+        try:
+            model.check_gamma(value)
+        except ValueError:
+            fail(key, allowed, value)
+
+
+SLOPE = Slope()
 
 
 def meta(doc: str, check) -> dict:
