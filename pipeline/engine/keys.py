@@ -3,7 +3,7 @@ computed without touching storage."""
 
 from __future__ import annotations
 
-from ..config import relevant_grid
+from ..config import model_record, relevant_grid
 from ..stages import STAGES
 from ..store import artifact_key, normalize_root, select, store_path
 from ..store import keys as store_keys
@@ -14,9 +14,12 @@ __all__ = ["stage_config", "stage_key", "stage_path", "stage_code"]
 def stage_config(stage_name: str, cfg: dict) -> dict:
     """The parts of the resolved config the stage reads (they enter its key and its provenance).
 
-    A grid keeps only its own frame's window: ``grid.theta1`` does not change a rotated grid.
+    A grid keeps only its own frame's window: ``grid.theta1`` does not change a rotated grid. Every
+    stage reads the walker model (``model``: its name and parameters, :func:`model_record`), so
+    stores of different models never share a key.
     """
     sub = select(cfg, STAGES[stage_name].reads)
+    sub["model"] = model_record(cfg)
     if isinstance(sub.get("grid"), dict):
         sub["grid"] = relevant_grid(sub["grid"])
     return sub

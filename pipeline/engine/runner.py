@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import store
+from ..config import model_of
 from ..stages import STAGES
 from .keys import stage_code, stage_config, stage_key, stage_path
 from .tiles import finish_template, start_template, tile_tasks
@@ -124,7 +125,13 @@ class Runner:
             return "cached", 0
         gamma = cfg["gamma"] if st.per_gamma else None
         attrs = store.provenance(
-            st.name, gamma, OmegaConf.to_yaml(stage_config(st.name, cfg)), key, code, inputs
+            st.name,
+            gamma,
+            OmegaConf.to_yaml(stage_config(st.name, cfg)),
+            key,
+            code,
+            inputs,
+            model=model_of(cfg),
         )
         datasets = {label: store.open_dataset(p) for label, p in inputs.items()}
         if not st.tiled:

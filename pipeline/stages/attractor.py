@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..config import integrator_settings
+from ..config import integrator_settings, model_of
 from .base import Stage
 
 
@@ -20,6 +20,7 @@ def build(cfg: dict, inputs: dict):
         a["seed"],
         max_period=a["max_period"],
         settings=integrator_settings(cfg["integrator"]),
+        model=model_of(cfg),
     )
     pts = np.asarray(res.points, dtype=float).reshape(-1, 2)
     times = np.asarray(res.step_times, dtype=float)[: pts.shape[0]]

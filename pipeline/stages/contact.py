@@ -13,7 +13,7 @@ import json
 
 import numpy as np
 
-from ..config import integrator_settings
+from ..config import integrator_settings, model_of
 from .base import Stage
 
 __all__ = ["STAGE", "build", "measure", "grid_inputs", "CONTACT_RULE", "SAMPLE_RULE"]
@@ -52,12 +52,13 @@ def grid_inputs(steps, contact: dict) -> dict:
     }
 
 
-def measure(steps, samples, gamma: float, contact: dict):
+def measure(steps, samples, gamma: float, contact: dict, model):
     """:func:`walker.metrics.measure_contact` of ``samples`` ((n, 2)) against the steps dataset
-    ``steps`` at ``gamma``: ``(grid nearest-complement result, walker.metrics.Contact)``."""
+    ``steps`` at ``gamma`` for ``model`` (a ``walker.models.Model``): ``(grid nearest-complement
+    result, walker.metrics.Contact)``."""
     from walker.metrics import measure_contact
 
-    return measure_contact(samples, gamma=gamma, **grid_inputs(steps, contact))
+    return measure_contact(samples, gamma=gamma, model=model, **grid_inputs(steps, contact))
 
 
 def build(cfg: dict, inputs: dict):
@@ -68,8 +69,11 @@ def build(cfg: dict, inputs: dict):
     steps, att = inputs["steps"], inputs["attractor"]
     th, dth = att["theta1"].values, att["dtheta1"].values
     samples = np.column_stack([th, dth])
-    near, c = measure(steps, samples, cfg["gamma"], cfg["contact"])
-    conv = contact_convergence(samples, gamma=cfg["gamma"], full=c, **grid_inputs(steps, cfg["contact"]))
+    model = model_of(cfg)
+    near, c = measure(steps, samples, cfg["gamma"], cfg["contact"], model)
+    conv = contact_convergence(
+        samples, gamma=cfg["gamma"], full=c, model=model, **grid_inputs(steps, cfg["contact"])
+    )
     rad, omega = "rad", "rad / sqrt(l/g)"
 
     def v0(value, units, long_name):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from walker.frames import to_rotated
 
-from ..config import integrator_settings
+from ..config import integrator_settings, model_of
 from .base import Stage
 
 GAIT_RULE = (
@@ -24,11 +24,11 @@ def build(cfg: dict, inputs: dict):
     m, gamma = cfg["manifolds"], cfg["gamma"]
     th = np.linspace(m["theta1"][0], m["theta1"][1], m["n"])
     exact = walker.wcs(th, gamma)
-    settings = integrator_settings(cfg["integrator"])
-    numeric = bisect_separatrix(th, gamma, tol=m["bisect_tol"], settings=settings)
-    bt, bd = saddle_branches(gamma, m["branch_points"], m["branch_span"])
-    ot, od = stance_orbits(gamma, m["branch_points"], m["branch_span"])
-    post, gt, gd, pre = _gait(gamma, m["branch_points"], settings)
+    settings, model = integrator_settings(cfg["integrator"]), model_of(cfg)
+    numeric = bisect_separatrix(th, gamma, tol=m["bisect_tol"], settings=settings, model=model)
+    bt, bd = saddle_branches(gamma, m["branch_points"], m["branch_span"], model=model)
+    ot, od = stance_orbits(gamma, m["branch_points"], m["branch_span"], model=model)
+    post, gt, gd, pre = _gait(gamma, m["branch_points"], settings, model)
     u, v = to_rotated(th, exact)
     omega = "rad / sqrt(l/g)"
     return xr.Dataset(
@@ -76,7 +76,7 @@ def build(cfg: dict, inputs: dict):
     )
 
 
-def _gait(gamma: float, n: int, settings):
+def _gait(gamma: float, n: int, settings, model):
     """The period-1 gait's point on T(H), its stance arc and its point on H (NaN where there is none)."""
     import numpy as np
 
@@ -84,11 +84,11 @@ def _gait(gamma: float, n: int, settings):
     from walker.separatrix import gait_arc
 
     try:
-        z = periodic_orbit(gamma, 1, settings=settings).points[0]
+        z = periodic_orbit(gamma, 1, settings=settings, model=model).points[0]
     except (ValueError, RuntimeError):  # no period-1 orbit found at this slope
         nan = np.full(n, np.nan)
         return (np.nan, np.nan), nan, nan.copy(), (np.nan, np.nan)
-    gt, gd, pre = gait_arc(z[0], z[1], gamma, n, settings=settings)
+    gt, gd, pre = gait_arc(z[0], z[1], gamma, n, settings=settings, model=model)
     return (float(z[0]), float(z[1])), gt, gd, pre
 
 

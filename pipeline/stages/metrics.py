@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from ..config import model_of
 from .base import Stage, json_float, scalar_summary
 
 __all__ = ["STAGE", "build", "summary"]
@@ -41,6 +42,7 @@ def build(cfg: dict, inputs: dict):
         n_bins=m["n_bins"],
         alpha_fit=m["alpha_fit"],
         alpha_tol=m["alpha_tol"],
+        model=model_of(cfg),
     )
     fit, ent = r.fit, r.entropy
 

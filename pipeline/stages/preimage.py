@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import walker
 
-from ..config import integrator_settings
+from ..config import integrator_settings, model_of
 from .base import Stage, Tiling
 from .grid import lazy
 
@@ -63,7 +63,7 @@ def tile(cfg: dict, context, window: dict):
     th, dth = walker.jump_points(xx, yy)
     settings = integrator_settings(cfg["integrator"])
     steps, _, _, _ = walker.count_steps_serial(
-        th, dth, cfg["gamma"], cfg["preimage"]["n_max"], settings=settings
+        th, dth, cfg["gamma"], cfg["preimage"]["n_max"], settings=settings, model=model_of(cfg)
     )
     return xr.Dataset({"in_preimage": (("y", "x"), steps >= 1), "steps_after": (("y", "x"), steps)})
 

@@ -12,7 +12,7 @@ import numpy as np
 import walker
 from walker.tile_cost import tile_cost as estimate_cost
 
-from ..config import grids, integrator_settings
+from ..config import grids, integrator_settings, model_of
 from .base import Stage
 from .steps_template import StepsContext, audit_probability, template
 
@@ -22,11 +22,11 @@ __all__ = ["STAGE", "StepsContext", "prepare", "capture_for", "tile", "tile_cost
 def prepare(cfg: dict, inputs: dict) -> StepsContext:
     """The capture plan from the attractor store (an input only when ``steps.capture`` is on)."""
     s, att = cfg["steps"], inputs.get("attractor")
-    settings = integrator_settings(cfg["integrator"])
+    settings, model = integrator_settings(cfg["integrator"]), model_of(cfg)
     if not s["capture"] or att is None or bool(att.attrs.get("fell", True)):
         from walker.capture_plan import NO_PLAN
 
-        return StepsContext(NO_PLAN, settings)
+        return StepsContext(NO_PLAN, settings, model)
     a = att.attrs
     periodic = int(a.get("period", 0)) > 0
     plan = walker.plan_capture(
@@ -41,8 +41,9 @@ def prepare(cfg: dict, inputs: dict) -> StepsContext:
         scale=s["capture_scale"],
         sample_radius=s["capture_sample_radius"],
         settings=settings,
+        model=model,
     )
-    return StepsContext(plan, settings)
+    return StepsContext(plan, settings, model)
 
 
 def capture_for(cfg: dict, attractor_path: str | None):
@@ -56,7 +57,13 @@ def capture_for(cfg: dict, attractor_path: str | None):
 def _kernel(cfg: dict, ctx: StepsContext):
     def kernel(th, dth):
         return walker.count_steps_serial(
-            th, dth, cfg["gamma"], cfg["steps"]["n_max"], settings=ctx.settings, capture=ctx.plan.index
+            th,
+            dth,
+            cfg["gamma"],
+            cfg["steps"]["n_max"],
+            settings=ctx.settings,
+            capture=ctx.plan.index,
+            model=ctx.model,
         )
 
     return kernel

@@ -17,6 +17,7 @@ from .grid import coords, lazy
 
 if TYPE_CHECKING:  # walker.capture_plan loads the kernels: only where a plan is made
     from walker.capture_plan import CapturePlan
+    from walker.models import Model
 
 __all__ = ["BASIN_RULE", "StepsContext", "audit_probability", "template"]
 
@@ -24,10 +25,12 @@ BASIN_RULE = "in_basin = steps == n_max (walked n_max steps, hence also basin_ch
 
 
 class StepsContext(NamedTuple):
-    """What every tile of one steps run shares: the capture plan and the integrator settings."""
+    """What every tile of one steps run shares: the capture plan, the integrator settings and the
+    walker model (``walker.models.Model``)."""
 
     plan: CapturePlan
     settings: walker.IntegratorSettings
+    model: Model
 
 
 def audit_probability(grid: dict) -> float:

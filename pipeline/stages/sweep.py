@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import integrator_settings, with_overrides
+from ..config import integrator_settings, model_of, with_overrides
 from .base import Stage, var
 from .contact import CONTACT_RULE, measure
 
@@ -63,7 +63,7 @@ def build(cfg: dict, inputs: dict):
         if bool(att.attrs.get("fell", True)):
             continue
         pts = np.column_stack([att["theta1"].values, att["dtheta1"].values])
-        near, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"])
+        near, c = measure(inputs[f"steps_{i}"], pts, float(g), cfg["contact"], model_of(cfg))
         dist[i], lower[i], grid_dist[i] = c.distance, c.lower, float(near.distance.min())
 
     nan = float("nan")

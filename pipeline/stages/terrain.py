@@ -13,7 +13,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..config import integrator_settings
+from ..config import integrator_settings, model_of
 from .base import Stage, pad_rows, var
 
 __all__ = ["STAGE", "build", "attractor_of"]
@@ -44,10 +44,10 @@ def build(cfg: dict, inputs: dict):
 
     t, gamma = cfg["terrain"], cfg["gamma"]
     att = attractor_of(inputs["attractor"])
-    settings = integrator_settings(cfg["integrator"])
+    settings, model = integrator_settings(cfg["integrator"]), model_of(cfg)
     mc, ch = [], []
     for sigma in t["sigmas"]:
-        kw = {"attractor": att, "seed": t["seed"], "settings": settings}
+        kw = {"attractor": att, "seed": t["seed"], "settings": settings, "model": model}
         mc.append(
             attractor_lifetime(gamma, sigma, t["walkers"], n_max=t["n_max"], max_rounds=t["rounds"], **kw)
         )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import grids, integrator_settings, terrain_grid
+from ..config import grids, integrator_settings, model_of, terrain_grid
 from .base import Stage, Tiling
 from .grid import coords, lazy
 
@@ -70,6 +70,7 @@ def tile(cfg: dict, context, window: dict):
         seed=t["seed"],
         n_max=t["map_n_max"],
         settings=integrator_settings(cfg["integrator"]),
+        model=model_of(cfg),
         parallel=False,  # one level of parallelism: dask's threads
     )
     d = ("y", "x")

@@ -30,14 +30,26 @@ def versions() -> dict:
     return out
 
 
-def provenance(stage: str, gamma, config_yaml: str, key: str, code: str, inputs: dict | None = None) -> dict:
+def provenance(
+    stage: str, gamma, config_yaml: str, key: str, code: str, inputs: dict | None = None, model=None
+) -> dict:
     """The attrs every store carries (data contract): what was read, its hash, code and versions.
+
+    ``model`` (a ``walker.models.Model``; None: the paper's) gives the attrs ``model`` (its name),
+    ``model_params`` (JSON of its parameters) and ``model_label`` (its label, for figure titles).
 
     ``inputs`` maps each input label to the path of the store read under it; the attr ``inputs`` is
     its JSON text, label -> the store's file name (``json.loads`` reads it back).
     """
+    if model is None:
+        from walker.models import simplest
+
+        model = simplest()
     return {
         "stage": stage,
+        "model": model.name,
+        "model_params": json.dumps(model.params, sort_keys=True),
+        "model_label": model.label(),
         "gamma": float(gamma) if gamma is not None else "all",
         "config_yaml": config_yaml,
         "config_sha256": hashlib.sha256(config_yaml.encode()).hexdigest(),

@@ -125,6 +125,8 @@ def check_plan(cfg: dict) -> None:
 
 # Keys that steer a run rather than what a store holds: never "unused".
 RUN_KEYS = ("task", "stages", "output", "dask", "figures", "experiment", "hydra")
+# Keys every store reads (its key holds the model: pipeline.engine.keys.stage_config): never "unused".
+EVERY_STORE_READS = ("model",)
 
 
 def _value(cfg: dict, dotted: str):
@@ -143,7 +145,7 @@ def unused_overrides(cfg: dict, overrides, jobs) -> list[str]:
     out = []
     for o in overrides:
         key, eq, _ = o.lstrip("+").partition("=")
-        if not eq or o.startswith("~") or key.split(".")[0] in RUN_KEYS:
+        if not eq or o.startswith("~") or key.split(".")[0] in RUN_KEYS + EVERY_STORE_READS:
             continue
         mine = _value(cfg, key)
 
