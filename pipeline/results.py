@@ -2,6 +2,11 @@
 
 >>> import pipeline.results as results                                    # doctest: +SKIP
 >>> ds = results.open("steps", gamma=0.016, overrides=["grid=smoke"])      # doctest: +SKIP
+>>> ds = results.open("steps", overrides=["grid=smoke"], model="controlled")  # doctest: +SKIP
+
+``model`` selects the walker model as ``model=...`` on the command line would: None (the default,
+the paper's ``simplest`` or what ``overrides`` select), a model's name, or a
+``walker.models.Model`` (its parameters too).
 
 The config is composed with Hydra's compose API exactly as ``python -m pipeline <overrides>``
 would, the stage's key is computed from it, and the store with that key is opened. Incomplete
@@ -12,7 +17,7 @@ from __future__ import annotations
 
 import shlex
 
-from .config import BASIN_STAGES, compose_plain
+from .config import BASIN_STAGES, compose_plain, model_overrides
 from .engine import stage_code, stage_key, stage_path
 from .store import DamagedStore, IncompleteStore, open_checked
 
@@ -34,9 +39,13 @@ def _known(stage: str) -> str:
     return stage
 
 
-def path(stage: str, gamma: float | None = None, overrides=()) -> str:
+def _with_model(overrides, model) -> list[str]:
+    return [*model_overrides(model), *overrides]
+
+
+def path(stage: str, gamma: float | None = None, overrides=(), *, model=None) -> str:
     """Path of the store of ``stage`` for this config (whether or not it exists)."""
-    return stage_path(_known(stage), compose(overrides, gamma))
+    return stage_path(_known(stage), compose(_with_model(overrides, model), gamma))
 
 
 def open_path(store_path: str, *, verify: bool = True):
@@ -47,11 +56,11 @@ def open_path(store_path: str, *, verify: bool = True):
     return open_checked(store_path, verify=verify)
 
 
-def command(stage: str, gamma: float | None = None, overrides=()) -> str:
+def command(stage: str, gamma: float | None = None, overrides=(), *, model=None) -> str:
     """The ``python -m pipeline`` command that makes (or finishes) the store of ``stage`` for this
     config: the same overrides and gamma, and the task or stage list that runs it, each quoted for a
     POSIX shell where needed (``'stages=[steps]'``)."""
-    ov = list(overrides) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
+    ov = _with_model(overrides, model) + ([f"gamma={float(gamma)!r}"] if gamma is not None else [])
     keys = {o.lstrip("+~").split("=", 1)[0] for o in ov}
     if stage in BASIN_STAGES and not keys & {"task", "stages"}:
         ov.append(f"stages=[{stage}]")
@@ -63,13 +72,13 @@ def command(stage: str, gamma: float | None = None, overrides=()) -> str:
     return " ".join(["python -m pipeline", *(shlex.quote(o) for o in ov)])
 
 
-def open(stage: str, gamma: float | None = None, overrides=()):  # noqa: A001 - the natural name here
-    """Open the complete store of ``stage`` for the config given by ``overrides`` and ``gamma``;
-    :class:`IncompleteStore` (or :class:`DamagedStore`) naming the command that makes it."""
+def open(stage: str, gamma: float | None = None, overrides=(), *, model=None):  # noqa: A001
+    """Open the complete store of ``stage`` for the config given by ``overrides``, ``gamma`` and
+    ``model``; :class:`IncompleteStore` (or :class:`DamagedStore`) naming the command that makes it."""
     _known(stage)
-    cfg = compose(overrides, gamma)
+    cfg = compose(_with_model(overrides, model), gamma)
     try:
         # the runner's own check: this config's key and this code's version, complete, digests
         return open_checked(stage_path(stage, cfg), stage_key(stage, cfg), stage_code(stage))
     except IncompleteStore as exc:
-        raise type(exc)(f"{exc} (`{command(stage, gamma, overrides)}`)") from None
+        raise type(exc)(f"{exc} (`{command(stage, gamma, overrides, model=model)}`)") from None

@@ -34,8 +34,20 @@ Variables read, per store (beyond docs/data.md where it is silent):
   :mod:`pipeline.figures.metrics`.
 """
 
-from .base import FigureSpec, Need, Number, Shown, read, save, show
+from .base import FigureSpec, Need, Number, Shown, label_model, model_label, read, save, show
 from .registry import FIGURES
 from .terrain import terrain_specs
 
-__all__ = ["FIGURES", "terrain_specs", "FigureSpec", "Need", "Number", "Shown", "read", "save", "show"]
+__all__ = [
+    "FIGURES",
+    "terrain_specs",
+    "FigureSpec",
+    "Need",
+    "Number",
+    "Shown",
+    "label_model",
+    "model_label",
+    "read",
+    "save",
+    "show",
+]

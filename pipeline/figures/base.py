@@ -163,6 +163,29 @@ def save(fig: Figure, outdir, name: str, dpi: int = 170, formats=("png", "pdf"))
     return paths
 
 
+PAPER_MODEL = "simplest"  # the paper's model: its figures keep the paper's titles
+
+
+def model_label(datasets) -> str:
+    """The model label of the stores a figure draws (their attr ``model_label``, written by the
+    runner from ``walker.models.Model.label``), or ``""`` for the paper's model; the stores of one
+    figure are of one model (one config)."""
+    for ds in datasets:
+        attrs = getattr(ds, "attrs", {})
+        if attrs.get("model", PAPER_MODEL) != PAPER_MODEL:
+            return str(attrs.get("model_label") or attrs["model"])
+    return ""
+
+
+def label_model(fig: Figure, datasets) -> str:
+    """Name the model of ``datasets`` in ``fig``'s title (a suptitle) when it is not the paper's;
+    returns the label (``""``: the paper's model, the figure untouched)."""
+    label = model_label(datasets)
+    if label:
+        fig.suptitle(f"model: {label}", fontsize=9)
+    return label
+
+
 def new_figure(width: float = 6.4, height: float = 5.0) -> Figure:
     """A figure not managed by pyplot (garbage-collected once dropped), with constrained layout."""
     return Figure(figsize=(width, height), layout="constrained")

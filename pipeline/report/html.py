@@ -112,6 +112,11 @@ def write_report(run_dir, report: Mapping, title: str = "walkbasin: basin of att
     )
     intro = f"Report written {created}; {len(entries)} figures; "
     intro += "every number is in report.json, with the store it was read from and that store's grid."
+    model = report.get("model") or {}
+    if model:
+        intro += f" Model: {model.get('label', model.get('name'))}."
+    if model.get("name", "simplest") != "simplest":
+        title = f"{title} ({model.get('label', model['name'])})"
     body = [f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(intro)}</p>"]
     if report.get("per gamma"):
         body += ["<h2>Key numbers per slope</h2>", _per_gamma_table(report["per gamma"])]

@@ -11,9 +11,9 @@ __all__ = ["write_json", "read_json"]
 
 
 def write_json(run_dir, report: dict) -> Path:
-    """Write ``<run_dir>/report.json`` (``report``: ``figures``, ``per gamma``, ``crisis``, ``not
-    drawn``, each number a record with ``value``, ``text``, ``units``, ``store`` and ``grid``);
-    returns its path."""
+    """Write ``<run_dir>/report.json`` (``report``: ``model`` (name, params, label), ``figures``,
+    ``per gamma``, ``crisis``, ``not drawn``, each number a record with ``value``, ``text``,
+    ``units``, ``store`` and ``grid``); returns its path."""
     path = Path(run_dir) / "report.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     out = {"created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), **report}

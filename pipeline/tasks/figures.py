@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from ..config import with_overrides, with_terrain_grid
+from ..config import model_of, with_overrides, with_terrain_grid
 from ..engine import Runner
-from ..figures import FIGURES, save, show
+from ..figures import FIGURES, label_model, save, show
 from ..report import write_json, write_report
 from ..store import open_dataset
 from .report_numbers import REPORT_GAMMAS, crisis_numbers, per_gamma_numbers
@@ -146,6 +146,7 @@ def draw_specs(runner: Runner, cfg: dict, specs, run_dir: str, per_gamma: dict, 
         try:
             shown = {k: show(n, data) for k, n in spec.numbers.items()}
             fig = spec.draw(data, shown)
+            label_model(fig, data.values())
             files = save(fig, figdir, spec.name, dpi=cfg["figures"]["dpi"], formats=cfg["figures"]["formats"])
         except Exception as exc:  # one broken figure must not hide the others; reported below
             failed.append(f"{spec.name}: {type(exc).__name__}: {exc}")
@@ -163,7 +164,9 @@ def draw_specs(runner: Runner, cfg: dict, specs, run_dir: str, per_gamma: dict, 
             }
         )
         log.info("figure     %s: drawn in %.2f s -> %s", spec.name, time.perf_counter() - t0, files[0])
+    model = model_of(cfg)
     report = {
+        "model": {"name": model.name, "params": model.params, "label": model.label()},
         "figures": entries,
         "per gamma": {g: {k: record(n) for k, n in row.items()} for g, row in per_gamma.items()},
         "crisis": {k: record(n) for k, n in crisis.items()},

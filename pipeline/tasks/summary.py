@@ -3,6 +3,7 @@ stores (each with its grid) and what the crisis sweep found."""
 
 from __future__ import annotations
 
+from ..config import model_of
 from ..config.grids import grid_label, terrain_grid
 from ..stages import STAGES
 from ..store import normalize_root, read_attrs
@@ -61,7 +62,7 @@ def run_summary(cfg: dict, runner) -> tuple[list[str], list[str], str | None]:
     root = normalize_root(cfg["output"]["root"]) + "/store"
     stores = [
         f"results: {root} ({counts['computed']} computed, {counts['resumed']} resumed, "
-        f"{counts['cached']} cached)"
+        f"{counts['cached']} cached; model {model_of(cfg).label()})"
     ]
     labels = {r.path: store_label(r.stage, runner.configs[r.path]) for r in results}
     width = max([len(v) for v in labels.values()] + [0])
