@@ -20,6 +20,7 @@ nav:
   - Metrics over the slopes: metrics.md
   - Figures and the report: figures.md
   - Rough terrain: terrain.md
+  - Models: models.md
   - Benchmarks: benchmarks.md
   - Developers: developers.md
   - Mutation testing: mutations.md
