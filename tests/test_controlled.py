@@ -307,6 +307,57 @@ def test_feedback_keeps_the_gait_and_changes_its_multipliers(gaits, key, kappa):
     assert abs(np.linalg.det(jac) - np.linalg.det(jac0)) > 1e-3
 
 
+# A stable period-1 gait of (gamma, k, P) = (0.011, 0, 0.02) that find_gait misses (reference Newton
+# from (0.35, -0.35); multipliers -0.4755 +- 0.3307i, modulus 0.579). It coexists with a walk of
+# period about 3 (not settled after 300 steps) through about (0.221, -0.225), (0.240, -0.243),
+# (0.256, -0.252), where find_gait's one walking start of its 24 x 24 grid ends.
+MISSED = (0.011, 0.0, 0.02)
+MISSED_GAIT = np.array([0.24253567, -0.24158222])
+
+
+def test_missed_gait_is_a_stable_fixed_point_of_walker_and_reference():
+    gamma, k, P = MISSED
+    z = ref_fixed_point(MISSED_GAIT, gamma, k, P)
+    m = controlled(hip_stiffness=k, push_off=P)
+    th, dth, _, fall, jac = walker.stride_jacobian(z[0], z[1], gamma, model=m)
+    assert fall == 0
+    np.testing.assert_allclose([th, dth], z, rtol=0, atol=1e-10)
+    assert np.max(np.abs(np.linalg.eigvals(jac))) < 0.6
+    steps = walker.count_steps(z[0] + np.array([-1e-3, 0.0, 1e-3]), np.full(3, z[1]), gamma, 300, model=m)[0]
+    assert np.all(steps == 300)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="walker bug: find_gait misses the stable gait (0.24254, -0.24158) of k=0, P=0.02 at "
+    "gamma=0.011: its one walking grid start goes to a coexisting walk of period about 3, where "
+    "Newton on S(z) - z fails, so push_off_gain > 0 there raises 'there is none'",
+)
+def test_find_gait_finds_the_stable_gait_of_k0_p002():
+    gamma, k, P = MISSED
+    z = find_gait(gamma, controlled(hip_stiffness=k, push_off=P).kernel_params())
+    assert z is not None
+    np.testing.assert_allclose(z, MISSED_GAIT, atol=1e-7)
+
+
+def test_lanes_and_scalar_agree_with_feedback_and_count_steps_iterates_stride():
+    m = controlled(hip_stiffness=1.0, push_off=0.02, push_off_gain=2.0)
+    th, dth = np.meshgrid(np.linspace(0.1, 0.4, 16), np.linspace(-0.5, -0.1, 16))
+    a = walker.count_steps(th, dth, 0.011, 30, kernel="lanes", model=m)
+    b = walker.count_steps(th, dth, 0.011, 30, kernel="scalar", model=m)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y, equal_nan=True)
+    assert np.sum(a[0] == 30) > 5
+    x, y, n, alive = th.copy(), dth.copy(), np.zeros(th.shape, int), np.ones(th.shape, bool)
+    for _ in range(30):
+        r = walker.stride(x, y, 0.011, model=m)
+        alive &= r[3] == 0
+        n += alive
+        x, y = np.where(alive, r[0], x), np.where(alive, r[1], y)
+    assert np.array_equal(n, a[0])
+    assert np.array_equal(x[alive], a[1][alive]) and np.array_equal(y[alive], a[2][alive])
+
+
 # ----------------------------------------------------------------------------------------------------
 # k = P = kappa = 0 is the paper's model, bit for bit
 # ----------------------------------------------------------------------------------------------------
