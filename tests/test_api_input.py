@@ -72,13 +72,13 @@ def test_orbit_returns_to_python_between_chunks(monkeypatch):
     join seamlessly: the same points as one kernel call, bit for bit."""
     whole = walker.orbit(0.2, -0.2, GAMMA, 50)
     calls = []
-    kernel = wstride._orbit
+    kernel = wstride.orbit_kernel
 
     def spy(*args):
         calls.append(args[3])
         return kernel(*args)
 
-    monkeypatch.setattr(wstride, "_orbit", spy)
+    monkeypatch.setattr(wstride, "orbit_kernel", spy)
     monkeypatch.setattr(wstride, "_ORBIT_CHUNK", 7)
     pts, times, fall = walker.orbit(0.2, -0.2, GAMMA, 50)
     assert calls == [7] * 7 + [1]
