@@ -327,12 +327,6 @@ def test_missed_gait_is_a_stable_fixed_point_of_walker_and_reference():
     assert np.all(steps == 300)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="walker bug: find_gait misses the stable gait (0.24254, -0.24158) of k=0, P=0.02 at "
-    "gamma=0.011: its one walking grid start goes to a coexisting walk of period about 3, where "
-    "Newton on S(z) - z fails, so push_off_gain > 0 there raises 'there is none'",
-)
 def test_find_gait_finds_the_stable_gait_of_k0_p002():
     gamma, k, P = MISSED
     z = find_gait(gamma, controlled(hip_stiffness=k, push_off=P).kernel_params())

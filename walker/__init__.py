@@ -96,6 +96,14 @@ _EXPORTS_BY_MODULE = {
         "parameter_sweep",
     ),
     "feedback": ("energy_target", "find_gait"),
+    "robustness": (
+        "fatal_push",
+        "gait_sensitivity_norm",
+        "local_basin_stability",
+        "minimal_fatal_perturbation",
+        "outcome_labels",
+        "wada_test",
+    ),
     "refine": ("AuditSummary", "TileResult", "audit_summary", "refine_tile"),
     "separatrix": ("bisect_separatrix", "saddle_branches"),
     "stride": (

@@ -64,32 +64,48 @@ def _newton(z, gamma, mp, cfg):
     return None
 
 
+def _stable(z, gamma, mp, cfg):
+    """Whether the fixed point ``z`` is stable (central-difference multipliers inside the unit
+    circle)."""
+    pts = np.array([z + [_FD, 0], z - [_FD, 0], z + [0, _FD], z - [0, _FD]])
+    img, f = _strides(pts, gamma, mp, cfg)
+    if np.any(f != FALL_NONE):
+        return False
+    jac = np.column_stack([(img[0] - img[1]) / (2 * _FD), (img[2] - img[3]) / (2 * _FD)])
+    return bool(np.all(np.abs(np.linalg.eigvals(jac)) < 1.0))
+
+
 def find_gait(gamma, mp, cfg=None, box=GAIT_BOX):
     """A period-1 gait of the model with kernel parameters ``mp`` at slope ``gamma``: the point
     ``(theta1, theta1')`` of T(H) (rad, rad per sqrt(l/g)), or None when the multistart finds none.
 
-    The starts of a 24 x 24 grid over ``box`` take 300 strides; the walking end points, ordered by
-    ``|S(z) - z|``, seed Newton until one converges (so a stable gait is found wherever the box
-    holds a start of its basin)."""
+    The starts of a 24 x 24 grid over ``box`` take 300 strides; the walking end points and the grid
+    points themselves, ordered by ``|S(z) - z|``, seed Newton (the best 24); the first stable fixed
+    point found is returned, else the first unstable one."""
     cfg = DEFAULT_SETTINGS.args() if cfg is None else cfg
     th, dth = np.meshgrid(np.linspace(*box[0], _GRID), np.linspace(*box[1], _GRID))
-    th, dth = np.ascontiguousarray(th.ravel()), np.ascontiguousarray(dth.ravel())
+    grid = np.stack([th.ravel(), dth.ravel()], axis=-1)
+    th, dth = np.ascontiguousarray(grid[:, 0]), np.ascontiguousarray(grid[:, 1])
     o = (np.empty(th.size, np.int16), np.empty(th.size), np.empty(th.size), np.empty(th.size, np.int8))
     count_serial(
         th, dth, np.zeros(0, np.uint64), gamma, 0.0, np.uint64(0), _TRANSIENT, mp, cfg, NO_CAPTURE, *o
     )
     ends = np.stack([o[1], o[2]], axis=-1)[o[0] == _TRANSIENT]
-    if len(ends) == 0:
-        return None
-    img, fell = _strides(ends, gamma, mp, cfg)
-    res = np.where(fell == FALL_NONE, np.max(np.abs(img - ends), axis=1), np.inf)
-    for i in np.argsort(res)[:8]:
+    # Seeds: the ends of long walks (a stable gait attracts them) and the grid's own points (a gait
+    # whose basin the grid misses, or a walk of another period beside it), each by |S(z) - z|.
+    seeds = np.concatenate([ends, grid])
+    img, fell = _strides(seeds, gamma, mp, cfg)
+    res = np.where(fell == FALL_NONE, np.max(np.abs(img - seeds), axis=1), np.inf)
+    found = []
+    for i in np.argsort(res, kind="stable")[:24]:
         if not math.isfinite(res[i]):
             break
-        z = _newton(ends[i].copy(), gamma, mp, cfg)
-        if z is not None:
-            return z
-    return None
+        z = _newton(seeds[i].copy(), gamma, mp, cfg)
+        if z is not None and z[0] > 0.0:
+            if _stable(z, gamma, mp, cfg):
+                return z
+            found.append(z)
+    return found[0] if found else None
 
 
 @functools.lru_cache(maxsize=256)

@@ -60,7 +60,7 @@ def tile(cfg: dict, context, window: dict):
 
     x, y = _axes(cfg["preimage"])
     xx, yy = np.meshgrid(x[window["x"]], y[window["y"]])
-    th, dth = walker.jump_points(xx, yy)
+    th, dth = walker.jump_points(xx, yy, cfg["gamma"], model=model_of(cfg))
     settings = integrator_settings(cfg["integrator"])
     steps, _, _, _ = walker.count_steps_serial(
         th, dth, cfg["gamma"], cfg["preimage"]["n_max"], settings=settings, model=model_of(cfg)

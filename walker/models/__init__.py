@@ -11,7 +11,7 @@ public walker function takes as ``model=`` (None: the paper's model). The equati
 
 from __future__ import annotations
 
-from .base import KERNEL_PARAMS, Model, Parameter, check_model
+from .base import KERNEL_PARAMS, Model, Parameter
 from .controlled import controlled
 from .simplest import simplest
 
@@ -33,3 +33,16 @@ def build(name: str, **params) -> Model:
         allowed = ", ".join(sorted(known)) or "none"
         raise ValueError(f"model {name} has no parameter {extra[0]!r} (its parameters: {allowed})")
     return ctor(**params)
+
+
+def check_model(value) -> Model:
+    """``value``: None (the paper's model) or a :class:`Model`, returned; ValueError (one line)
+    otherwise."""
+    if value is None:
+        return simplest()
+    if not isinstance(value, Model):
+        raise ValueError(
+            "model must be a walker.models.Model (walker.models.simplest(), walker.models.controlled(...)) "
+            f"or None, got {type(value).__name__}"
+        )
+    return value

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["Parameter", "Model", "KERNEL_PARAMS", "check_model"]
+__all__ = ["Parameter", "Model", "KERNEL_PARAMS"]
 
 # The layout of the kernels' parameter tuple (walker.models.equations reads it by these positions):
 # the hip spring's stiffness, the push-off impulse, the push-off feedback gain and the feedback's
@@ -137,27 +137,17 @@ class Model:
         return (*(float(v) for v in vals), float(energy_target))
 
     def replace(self, **values) -> Model:
-        """The same model with some parameter values changed (checked)."""
-        from . import build
-
-        return build(self.name, **{**self.params, **values})
+        """The same model with some parameter values changed (checked, one-line ValueError)."""
+        names = {p.name for p in self.parameters}
+        extra = sorted(set(values) - names)
+        if extra:
+            allowed = ", ".join(sorted(names)) or "none"
+            raise ValueError(f"model {self.name} has no parameter {extra[0]!r} (its parameters: {allowed})")
+        new = self.params | values
+        vals = tuple(p.check(self.name, new[p.name]) for p in self.parameters)
+        return Model(self.name, vals, self.parameters, self.slope_open_below)
 
     def without_feedback(self) -> Model:
         """The model with its feedback gain (if any) set to 0: the model whose period-1 gait the
         feedback holds."""
         return self.replace(push_off_gain=0.0) if "push_off_gain" in self.params else self
-
-
-def check_model(value) -> Model:
-    """``value``: None (the paper's model) or a :class:`Model`, returned; ValueError (one line)
-    otherwise."""
-    if value is None:
-        from .simplest import simplest
-
-        return simplest()
-    if not isinstance(value, Model):
-        raise ValueError(
-            f"model must be a walker.models.Model (walker.models.simplest(), walker.models.controlled(...)) "
-            f"or None, got {type(value).__name__}"
-        )
-    return value

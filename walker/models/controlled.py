@@ -24,8 +24,9 @@ paper's model exactly.
 The stance equation is the paper's: the saddle, its stable manifold W^s (``walker.model.wcs``) and
 the exact backward-fall test carry over; a point of T(H) is still fixed by ``(theta1, theta1')``
 (``theta2 = 2 theta1``, ``theta2' = (1 - cos 2 theta1) theta1'``). Slopes ``gamma`` in [0, 0.1) rad:
-with ``P > 0`` it walks on level ground, where a period-1 gait satisfies ``P = |theta1'| tan theta1``
-at heelstrike (the push-off restores the speed the collision takes).
+with ``P > 0`` it walks on level ground, where a period-1 gait satisfies
+``P = theta1'- tan theta1-`` at heelstrike (both pre-impact factors negative: ``P = |theta1'-| tan|theta1-|``;
+the push-off restores the speed the collision takes).
 """
 
 from __future__ import annotations

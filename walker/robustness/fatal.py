@@ -17,7 +17,6 @@ walking direction) and backward (``Delta theta1' > 0``) separately; the state is
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
