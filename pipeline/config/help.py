@@ -16,6 +16,7 @@ TASK_HELP = {
     "paper": "basin for the experiment's slopes and grids, then crisis, then figures",
     "metrics-table": "the metrics store of every slope, then metrics_table.csv / .md",
     "terrain": "rough terrain: lifetimes over terrain.sigmas, the map, its figures",
+    "design": "the controlled walker's parameters (design.*) that maximize design.objective",
 }
 
 # The keys people set most; every key is in docs/configuration.md and in --cfg job.

@@ -7,6 +7,8 @@ figures: the stores the figures need (computing what is missing), then the figur
 paper:   basin over the experiment's gammas and grids, crisis, figures.
 metrics-table: the metrics store for ``gamma`` (or each of ``experiment.gammas``) on ``grid``, then
          ``metrics_table.csv`` / ``.md`` (one row per gamma) in the run directory.
+design:  the controlled walker's parameters in the box ``design.*`` that maximize
+         ``design.objective`` at ``gamma`` (pipeline.tasks.design).
 terrain: rough terrain for ``gamma`` (or each of ``experiment.gammas``): lifetimes over
          ``terrain.sigmas`` by Monte Carlo and Markov chain, the map, then its figures and report.
 """
@@ -63,6 +65,10 @@ def run_task(cfg: dict, run_dir: str) -> Runner:
             from .terrain import terrain
 
             terrain(runner, cfg, run_dir)
+        if task == "design":
+            from .design import design
+
+            design(runner, cfg, run_dir)
     finally:
         ex.close()
     return runner

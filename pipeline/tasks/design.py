@@ -39,7 +39,7 @@ from ..config import model_of
 from ..engine import Runner
 from ..store import open_dataset
 
-__all__ = ["AXES", "design_axes", "lattice_value", "design"]
+__all__ = ["AXES", "design_axes", "lattice_value", "design_jobs", "design"]
 
 log = logging.getLogger("pipeline")
 
@@ -71,6 +71,25 @@ def _with_model(cfg: dict, params: dict) -> dict:
 def _passive(cfg: dict) -> dict:
     out = copy.deepcopy(cfg)
     out["model"] = {"name": "simplest"}
+    return out
+
+
+def design_jobs(cfg: dict) -> list[tuple[str, dict]]:
+    """``(stage, config)`` of the coarse lattice's evaluations and the passive baseline (the
+    refinement's points depend on the values found: they are not known before)."""
+    axes = design_axes(cfg)
+    obj = _Objective(None, cfg)
+    stage = "steps" if obj.kind == "basin_share" else "terrain"
+    free = [k for k, (lo, hi) in axes.items() if hi > lo]
+    n = max(int(cfg["design"]["coarse"]) - 1, 1)
+    out = []
+    for idx in np.ndindex(*[n + 1] * len(free)) if free else [()]:
+        params = {k: lo for k, (lo, hi) in axes.items()}
+        for k, i in zip(free, idx, strict=True):
+            params[k] = lattice_value(*axes[k], Fraction(i, n))
+        out.append((stage, obj._config(_with_model(cfg, params))))
+    if float(cfg["gamma"]) > 0:
+        out.append((stage, obj._config(_passive(cfg))))
     return out
 
 

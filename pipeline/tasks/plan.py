@@ -41,6 +41,10 @@ def task_jobs(cfg: dict) -> list[tuple[str, dict]]:
         from .terrain import terrain_plan
 
         out += terrain_plan(cfg)
+    if task == "design":
+        from .design import design_jobs
+
+        out += design_jobs(cfg)
     return out
 
 
@@ -109,6 +113,8 @@ def check_plan(cfg: dict) -> None:
     (one line) otherwise."""
     if cfg["figures"]["only"]:
         _check_figure_names(cfg["figures"]["only"])
+    if cfg["task"] == "design":
+        check_sections(cfg, {"design"})
     sections = read_sections(cfg)
     seen = set()
     for c in derived_configs(cfg):
@@ -124,7 +130,7 @@ def check_plan(cfg: dict) -> None:
 
 
 # Keys that steer a run rather than what a store holds: never "unused".
-RUN_KEYS = ("task", "stages", "output", "dask", "figures", "experiment", "hydra")
+RUN_KEYS = ("task", "stages", "output", "dask", "figures", "experiment", "hydra", "design")
 # Keys every store reads (its key holds the model: pipeline.engine.keys.stage_config): never "unused".
 EVERY_STORE_READS = ("model",)
 

@@ -69,9 +69,7 @@ __all__ = [
     "integrator_settings",
 ]
 
-# TODO(task=design): add "design" here with its task (pipeline/tasks/design.py); the design section is
-# in the schema already (schema/model.py: DesignConf), checked whenever every section is.
-TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain")
+TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain", "design")
 # Per-gamma data stages of task=basin, in order.
 BASIN_STAGES = ("steps", "attractor", "manifolds", "preimage", "linearized", "contact", "metrics")
 

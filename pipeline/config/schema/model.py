@@ -9,7 +9,7 @@ from typing import Any, Optional
 from walker.models import MODELS
 from walker.models.controlled import PARAMETERS as CONTROLLED
 
-from ..checks import Check, Choice, Integer, fail, number
+from ..checks import Check, Choice, Integer, Number, fail, number
 from .fields import meta
 
 __all__ = ["ModelConf", "DesignConf", "ModelParameter", "DesignAxis"]
@@ -116,8 +116,6 @@ class DesignConf:
     """The design search over the controlled model's parameters (``task=design``): each parameter
     pinned (a number) or searched over ``[lo, hi]``; a coarse lattice then refinement iterations."""
 
-    # TODO(task=design): "design" joins schema.TASKS with the task itself (pipeline/tasks/design.py);
-    # its stage's ``reads`` should name "design" so that this section is checked for that task.
     hip_stiffness: Any = field(
         default_factory=lambda: [0.0, 2.0],
         metadata=meta("hip stiffness k: pinned or [lo, hi]", DesignAxis("hip_stiffness")),
@@ -135,3 +133,7 @@ class DesignConf:
         default=5, metadata=meta("points of the coarse lattice per searched parameter", Integer(2, 1000))
     )
     refine: int = field(default=8, metadata=meta("refinement iterations", Integer(0, 1000)))
+    sigma: float = field(
+        default=0.002,
+        metadata=meta("slope spread (rad) of the lifetime objective", Number(0.0, 1.0, lo_open=True)),
+    )
