@@ -21,11 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from ._checks import gamma as _check_gamma
 from ._checks import integer as _check_int
 from .orbits import PERIOD_TOL, PeriodicOrbit, periodic_orbit
+from .stride import _check_gamma, orbit, stride
 from .stride import check_settings as _check_settings
-from .stride import orbit, stride
 
 __all__ = [
     "Attractor",
@@ -49,7 +48,8 @@ class Attractor:
     transient's points, when the walker fell); ``step_times``: ``(n,)`` duration of the step from each
     sample; ``period``: 0 when no period up to ``max_period`` was detected; ``lyapunov``: largest
     Lyapunov exponent per step (NaN if it fell); ``orbit``: the Newton-refined :class:`PeriodicOrbit`
-    when ``period > 0``, else None; ``fell``: the walker fell during transient or sampling.
+    when ``period > 0``, else None; ``fell``: the walker fell during transient or sampling;
+    ``model``: the :class:`walker.models.Model` passed (None: the paper's model).
     """
 
     gamma: float
@@ -59,6 +59,7 @@ class Attractor:
     lyapunov: float
     orbit: PeriodicOrbit | None
     fell: bool
+    model: object = None
 
 
 def detect_period(points, max_period=64, tol=PERIOD_TOL):
@@ -80,20 +81,21 @@ def detect_period(points, max_period=64, tol=PERIOD_TOL):
     return 0
 
 
-def lyapunov_exponent(points, gamma, *, h=LYAP_FD_STEP, settings=None):
+def lyapunov_exponent(points, gamma, *, h=LYAP_FD_STEP, settings=None, model=None):
     """Largest Lyapunov exponent (per step) along the samples ``points`` ``(n, 2)`` of an orbit of S.
 
     Tangent-map method with renormalization (module docstring). Steps whose finite-difference points
-    fell are skipped. Returns NaN for fewer than 2 usable steps.
+    fell are skipped. Returns NaN for fewer than 2 usable steps. ``model``: a
+    :class:`walker.models.Model` (None: the paper's model).
     """
-    _check_gamma(gamma)
+    _check_gamma(gamma, model)
     h = _checks.positive("h", h)
     _check_settings(settings)
     z = _checks.points("points", points)
     n = z.shape[0]
     offsets = np.array([[h, 0.0], [-h, 0.0], [0.0, h], [0.0, -h]])
     pts = (z[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
-    a, b, _, _ = stride(pts[:, 0], pts[:, 1], gamma, settings=settings)
+    a, b, _, _ = stride(pts[:, 0], pts[:, 1], gamma, settings=settings, model=model)
     img = np.stack([a, b], axis=-1).reshape(n, 4, 2)
     jac = np.stack([(img[:, 0] - img[:, 1]), (img[:, 2] - img[:, 3])], axis=-1) / (2.0 * h)
     v = np.array([1.0, 1.0]) / np.sqrt(2.0)
@@ -114,9 +116,9 @@ def lyapunov_exponent(points, gamma, *, h=LYAP_FD_STEP, settings=None):
     return float(np.mean(logs[skip:]))
 
 
-def _default_start(gamma, seed, settings):
+def _default_start(gamma, seed, settings, model=None):
     rng = np.random.default_rng(seed)
-    base = periodic_orbit(gamma, 1, settings=settings).points[0]
+    base = periodic_orbit(gamma, 1, settings=settings, model=model).points[0]
     return base + _START_NOISE * rng.standard_normal(2)
 
 
@@ -130,6 +132,7 @@ def attractor(
     max_period=64,
     settings=None,
     period_tol=PERIOD_TOL,
+    model=None,
 ):
     """Attractor of S at ``gamma`` reached from ``start``.
 
@@ -137,12 +140,13 @@ def attractor(
     ``start``: ``(theta1, theta1')``; None: the period-1 long gait at ``gamma`` (by continuation,
     :func:`walker.orbits.periodic_orbit`) plus a perturbation of 1e-6 rad drawn from
     ``numpy.random.default_rng(seed)``. ``max_period``, ``period_tol``: period detection.
+    ``model``: a :class:`walker.models.Model` (None: the paper's model).
 
-    **Returns** an :class:`Attractor`. Raises ``ValueError`` for a slope outside (0, 0.1), a
+    **Returns** an :class:`Attractor`. Raises ``ValueError`` for a slope outside the model's range, a
     non-integer or negative ``n_transient``, ``n_samples < 1``, ``max_period < 1`` or a non-finite
     ``start``.
     """
-    _check_gamma(gamma)
+    _check_gamma(gamma, model)
     n_transient = _check_int("n_transient", n_transient, 0)
     n_samples = _check_int("n_samples", n_samples, 1)
     max_period = _check_int("max_period", max_period, 1)
@@ -150,21 +154,22 @@ def attractor(
     _check_settings(settings)
     if start is not None:
         start = _checks.point("start", start)
-    z0 = _default_start(gamma, seed, settings) if start is None else start
-    pts, _, fall = orbit(z0[0], z0[1], gamma, int(n_transient), settings=settings)
+    z0 = _default_start(gamma, seed, settings, model) if start is None else start
+    pts, _, fall = orbit(z0[0], z0[1], gamma, int(n_transient), settings=settings, model=model)
     if fall != 0:
-        return Attractor(float(gamma), pts, np.full(pts.shape[0], np.nan), 0, float("nan"), None, True)
-    pts, times, fall = orbit(pts[-1, 0], pts[-1, 1], gamma, int(n_samples), settings=settings)
+        nan_times = np.full(pts.shape[0], np.nan)
+        return Attractor(float(gamma), pts, nan_times, 0, float("nan"), None, True, model)
+    pts, times, fall = orbit(pts[-1, 0], pts[-1, 1], gamma, int(n_samples), settings=settings, model=model)
     k = times.size
     samples, times = pts[:k], times[:k]
     if fall != 0:
-        return Attractor(float(gamma), samples, times, 0, float("nan"), None, True)
+        return Attractor(float(gamma), samples, times, 0, float("nan"), None, True, model)
     period = detect_period(samples, max_period, period_tol)
     orb = None
     if period > 0:
-        orb = periodic_orbit(gamma, period, samples[-period], settings=settings)
-    lyap = lyapunov_exponent(samples, gamma, settings=settings)
-    return Attractor(float(gamma), samples, times, int(period), lyap, orb, False)
+        orb = periodic_orbit(gamma, period, samples[-period], settings=settings, model=model)
+    lyap = lyapunov_exponent(samples, gamma, settings=settings, model=model)
+    return Attractor(float(gamma), samples, times, int(period), lyap, orb, False, model)
 
 
 def perturbed_starts(points, n, noise, seed=None):
