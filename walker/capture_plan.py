@@ -15,6 +15,7 @@ import numpy as np
 from . import _checks
 from .capture import CaptureIndex, capture_index, capture_radius
 from .capture_regions import OrbitRegions, orbit_regions
+from .stride import _check_gamma
 from .stride import check_settings as _check_settings
 
 __all__ = [
@@ -86,6 +87,7 @@ def plan_capture(
     scale: float = 1e-6,
     sample_radius: float = 1e-6,
     settings=None,
+    model=None,
 ) -> CapturePlan:
     """The early capture for step counts capped at ``n_max`` at slope ``gamma`` (rad).
 
@@ -95,14 +97,15 @@ def plan_capture(
     consecutive along one orbit; used when the attractor is not periodic); and the options:
     ``region`` (``"ellipse"``: :func:`walker.orbit_regions`, or ``"ball"``: a ball of
     :func:`walker.capture_radius` with ``scale``), ``sample_radius`` (rad; the ball around each sample;
-    0 = none), ``settings`` (integrator, for the ellipses' measured remainder).
+    0 = none), ``settings`` (integrator, for the ellipses' measured remainder), ``model`` (a
+    :class:`walker.models.Model`, None: the paper's model; the ellipses are of its S^p).
 
     **Returns** a :class:`CapturePlan`; :data:`NO_PLAN` for an unstable orbit, no usable samples (at
     most ``n_max`` of them, or non-finite), a zero radius, or an empty region.
     """
     if region not in REGIONS:
         raise ValueError(f"region must be one of {REGIONS}, got {region!r}")
-    _checks.gamma(gamma)
+    _check_gamma(gamma, model)
     n_max = _checks.n_max(n_max)
     period = _checks.integer("period", period, 0)
     _check_settings(settings)
@@ -122,7 +125,7 @@ def plan_capture(
             return NO_PLAN
         p = int(pts.shape[0])
         if region == "ellipse":
-            reg = orbit_regions(gamma, pts, p, settings=settings)
+            reg = orbit_regions(gamma, pts, p, settings=settings, model=model)
             index = capture_index(pts, 0.0, True, n_max, regions=reg)
             if not index.geom[3] > 0:
                 return NO_PLAN

@@ -34,6 +34,7 @@ import numpy as np
 
 from . import _checks
 from .orbits import iterate_map, map_jacobian
+from .stride import _check_gamma
 from .stride import check_settings as _check_settings
 
 __all__ = ["OrbitRegions", "orbit_regions"]
@@ -65,24 +66,25 @@ def _adapted(J):
     return V
 
 
-def _remainder(z, V, W, L, s, gamma, period, n_dirs, settings):
+def _remainder(z, V, W, L, s, gamma, period, n_dirs, settings, model=None):
     """Largest ``|W (S^p(z + V u) - z) - L u| / |u|^2`` over the sampled ``u`` with ``|u| <= s``
     (inf when one of them falls)."""
     a = np.linspace(0.0, 2.0 * np.pi, n_dirs, endpoint=False)
     dirs = np.column_stack([np.cos(a), np.sin(a)])
     u = np.concatenate([f * s * dirs for f in (0.25, 0.5, 1.0)])
-    end, _, fell = iterate_map(z + u @ V.T, gamma, period, settings=settings)
+    end, _, fell = iterate_map(z + u @ V.T, gamma, period, settings=settings, model=model)
     if fell.any():
         return math.inf
     rem = (end - z) @ W.T - u @ L.T
     return float(np.max(np.linalg.norm(rem, axis=1) / np.sum(u * u, axis=1)))
 
 
-def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32, end_tol=1e-12):
+def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32, end_tol=1e-12, model=None):
     """:class:`OrbitRegions` of the stable period-``period`` orbit through ``points`` ((p, 2), in
     orbit order) at slope ``gamma``. Points where S^p does not contract in the adapted norm get
-    radius 0. Raises ``ValueError`` for a margin outside (0, 1) or points of the wrong shape."""
-    _checks.gamma(gamma)
+    radius 0. ``model``: a :class:`walker.models.Model` (None: the paper's model), whose S^p the
+    regions are of. Raises ``ValueError`` for a margin outside (0, 1) or points of the wrong shape."""
+    _check_gamma(gamma, model)
     period = _checks.integer("period", period, 1)
     _check_settings(settings)
     z_all = _checks.points("points", points)
@@ -98,7 +100,7 @@ def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32
     bases, radii, rates, reach = np.zeros((p, 2, 2)), np.zeros(p), np.ones(p), np.zeros(p)
     steps_needed = 0
     for k, z in enumerate(z_all):
-        J = map_jacobian(z, gamma, p, settings=settings)
+        J = map_jacobian(z, gamma, p, settings=settings, model=model)
         if not np.all(np.isfinite(J)):
             continue
         V = _adapted(J)
@@ -112,7 +114,7 @@ def orbit_regions(gamma, points, period, *, settings=None, margin=0.5, n_dirs=32
             continue
         s = S_MAX
         for _ in range(12):  # lower s until the remainder measured up to s allows it
-            C = _remainder(z, V, W, L, s, gamma, p, n_dirs, settings)
+            C = _remainder(z, V, W, L, s, gamma, p, n_dirs, settings, model)
             bound = margin * (1.0 - rho) / C if C > 0 else S_MAX
             if bound >= s:
                 break

@@ -13,6 +13,13 @@ scalar equation in ``Delta`` and picks the physically relevant root; :func:`segm
 :func:`along_segment` give the paper's segment PQ and the curves of its Figs. 10-12;
 :func:`nonlinear_check` measures how good the linearization is against the true flow.
 
+**Models.** The linearization is the paper's model's: with a hip spring (``walker.models.controlled``,
+``k > 0``) the swing leg is a pendulum of another frequency and eq. (approx_pendulum) no longer
+holds, so :func:`solve`, :func:`segment_pq` and :func:`along_segment` take no model. Only
+:func:`nonlinear_check` does (``model=``): it takes the true step of the model given, so its errors
+then also measure how far that model's flow is from the paper's (a push-off acts after heelstrike
+and changes nothing here; a hip spring does).
+
 Units: angles in radians, rates in rad per unit time, times in units of sqrt(l/g), as in
 :mod:`walker.model`.
 """
@@ -293,7 +300,9 @@ def along_segment(gamma=PQ_GAMMA, n=201, *, reading="swapped"):
     return out
 
 
-def nonlinear_check(theta1_start, dtheta1_start, delta, theta1_h, dtheta1_h, gamma, *, settings=None):
+def nonlinear_check(
+    theta1_start, dtheta1_start, delta, theta1_h, dtheta1_h, gamma, *, settings=None, model=None
+):
     """Compare the linearized U^-1 with the true (nonlinear) flow.
 
     From each linearized start point ``(theta1_start, dtheta1_start)`` of T(H) the true step is taken
@@ -302,6 +311,8 @@ def nonlinear_check(theta1_start, dtheta1_start, delta, theta1_h, dtheta1_h, gam
     pre-impact point), ``end_error`` (Euclidean distance in (theta1, theta1') between the true
     pre-impact point and the PQ point ``(theta1_h, dtheta1_h)`` the linearization aimed at, rad) and
     ``fall`` (cause code, 0 = stepped). Entries with NaN start points are NaN (fall = -1).
+    ``model``: a :class:`walker.models.Model` (None: the paper's model, the one linearized) whose
+    true step is taken (module docstring).
     """
     from .stride import heelstrike
 
@@ -313,7 +324,7 @@ def nonlinear_check(theta1_start, dtheta1_start, delta, theta1_h, dtheta1_h, gam
     d_end = np.full(th0.shape, np.nan)
     fall = np.full(th0.shape, -1, dtype=np.int16)
     if np.any(ok):
-        state, t, f = heelstrike(th0[ok], d0[ok], gamma, settings=settings)
+        state, t, f = heelstrike(th0[ok], d0[ok], gamma, settings=settings, model=model)
         stepped = f == 0
         step_time[ok] = np.where(stepped, t, np.nan)
         th_end[ok] = np.where(stepped, state[..., 0], np.nan)

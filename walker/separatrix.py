@@ -18,20 +18,21 @@ __all__ = ["bisect_separatrix", "saddle_branches", "stance_orbits", "gait_arc", 
 BRANCHES = ("ws+", "ws-", "wu+", "wu-")
 
 
-def bisect_separatrix(theta1, gamma, *, tol=1e-12, settings=None, max_iter=200):
+def bisect_separatrix(theta1, gamma, *, tol=1e-12, settings=None, max_iter=200, model=None):
     """theta1' where walker's classification switches from "falls backward" to "passes the saddle".
 
     For each ``theta1 > gamma`` the bracket is ``[1.5 w, 0.5 w]`` with ``w = walker.wcs(theta1,
     gamma)`` (< 0): the slower end falls backward (``FALL_BACKWARD``), the faster end does not.
     Vectorized bisection until the bracket is shorter than ``tol``; returns the midpoints (NaN where
-    the bracket did not hold).
+    the bracket did not hold). ``model``: a :class:`walker.models.Model` (None: the paper's model);
+    the stance equation, and so W^cs, is the same for every model, but the strides are the model's.
     """
     th = np.asarray(theta1, dtype=float)
     w = wcs(th, gamma)
     fast, slow = 1.5 * w, 0.5 * w  # fast: more negative theta1', passes over the saddle
 
     def backward(d):
-        return stride(th, d, gamma, settings=settings)[3] == FALL_BACKWARD
+        return stride(th, d, gamma, settings=settings, model=model)[3] == FALL_BACKWARD
 
     ok = backward(slow) & ~backward(fast)
     for _ in range(max_iter):
@@ -81,16 +82,19 @@ def stance_orbits(gamma, n, span, levels=ORBIT_LEVELS):
     return th, out
 
 
-def gait_arc(theta1, dtheta1, gamma, n, *, settings=None):
+def gait_arc(theta1, dtheta1, gamma, n, *, settings=None, model=None):
     """One walking motion from the point ``(theta1, theta1')`` of T(H): the stance arc of U from it to
     the first admissible heelstrike, along its energy level, and the heelstrike (pre-impact) point.
 
     Returns ``(arc_theta1, arc_dtheta1, pre)``: ``n`` points of the arc from the start to the
     pre-impact state (theta1 decreasing, theta1' < 0), and ``pre = (theta1-, theta1'-)`` on H (NaN
     everywhere if the walker falls instead). The jump T maps ``pre`` back to T(H)
-    (:func:`walker.jump`); for a period-1 gait it lands on the start again.
+    (:func:`walker.jump`); for a period-1 gait it lands on the start again. ``model``: a
+    :class:`walker.models.Model` (None: the paper's model): its swing decides the heelstrike; the
+    stance arc is the same for every model.
     """
-    state, _, fall = heelstrike(np.array([theta1]), np.array([dtheta1]), gamma, settings=settings)
+    th0, d0 = np.array([theta1]), np.array([dtheta1])
+    state, _, fall = heelstrike(th0, d0, gamma, settings=settings, model=model)
     if int(fall[0]) != 0:
         nan = np.full(int(n), np.nan)
         return nan, nan.copy(), (np.nan, np.nan)

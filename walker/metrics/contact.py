@@ -80,14 +80,12 @@ class Contact(NamedTuple):
     local_in_basin: np.ndarray
 
 
-def _in_basin(gamma, n_max, settings):
+def _in_basin(gamma, n_max, settings, model=None):
     from ..stride import count_steps
 
     def in_b(th, dth):
-        return (
-            count_steps(np.asarray(th, float), np.asarray(dth, float), gamma, n_max, settings=settings)[0]
-            >= n_max
-        )
+        th, dth = np.asarray(th, float), np.asarray(dth, float)
+        return count_steps(th, dth, gamma, n_max, settings=settings, model=model)[0] >= n_max
 
     return in_b
 
@@ -103,6 +101,7 @@ def closest_approach(
     rays: int = 16,
     rel_tol: float = 1e-3,
     settings=None,
+    model=None,
 ) -> Contact:
     """The closest approach of the attractor ``samples`` ((n, 2), section coordinates) to the
     complement of B at slope ``gamma`` (rad), B the points that walk ``n_max`` steps.
@@ -112,14 +111,18 @@ def closest_approach(
     to ``levels`` local grids of ``cells`` x ``cells`` points, each a square around the closest
     sample that holds the ball through its nearest outside point, each finer than the last, are
     classified; the ``rays`` nearest (sample, outside cell) pairs of the last one are bisected until
-    the bracket is below ``rel_tol`` times the distance. **Returns** :class:`Contact`.
+    the bracket is below ``rel_tol`` times the distance. ``model``: a :class:`walker.models.Model`
+    (None: the paper's model), whose step counts decide B. **Returns** :class:`Contact`.
     """
     z = np.asarray(samples, dtype=float).reshape(-1, 2)
     z = z[np.all(np.isfinite(z), axis=1)]
     q = np.asarray(outside, dtype=float).reshape(2)
     if z.shape[0] == 0 or not np.all(np.isfinite(q)):
         raise ValueError("closest_approach needs finite samples and a finite outside point")
-    in_b = _in_basin(gamma, n_max, settings)
+    from ..stride import _check_gamma
+
+    _check_gamma(gamma, model)
+    in_b = _in_basin(gamma, n_max, settings, model)
     d_all = np.hypot(z[:, 0] - q[0], z[:, 1] - q[1])
     k = int(np.argmin(d_all))
     grid_d = float(d_all[k])
@@ -225,12 +228,14 @@ def measure_contact(
     rays: int = 16,
     rel_tol: float = 1e-3,
     settings=None,
+    model=None,
 ) -> tuple[NearestComplement, Contact]:
     """The closest approach of ``samples`` ((n, 2), section coordinates; non-finite rows dropped) to
     the complement of B at ``gamma`` (rad), from a steps grid: ``in_basin`` (its B, walking
     ``n_max`` steps) with its cells' section coordinates ``theta1``, ``dtheta1`` (as
     :func:`~walker.metrics.distance_to_complement` takes them). :func:`closest_approach` (its
-    ``cells``, ``levels``, ``rays``, ``rel_tol``, ``settings``) from each of ``starts``
+    ``cells``, ``levels``, ``rays``, ``rel_tol``, ``settings``, ``model``: a
+    :class:`walker.models.Model`, None: the paper's model) from each of ``starts``
     :func:`contact_candidates`. **Returns** ``(near, contact)``: the grid's nearest cells outside B
     to each finite sample, and the :class:`Contact` of smallest distance."""
     z = np.asarray(samples, dtype=float).reshape(-1, 2)
@@ -238,7 +243,16 @@ def measure_contact(
     near = distance_to_complement(z[:, 0], z[:, 1], in_basin, theta1, dtheta1)
     found = [
         closest_approach(
-            z, start, gamma, n_max, cells=cells, levels=levels, rays=rays, rel_tol=rel_tol, settings=settings
+            z,
+            start,
+            gamma,
+            n_max,
+            cells=cells,
+            levels=levels,
+            rays=rays,
+            rel_tol=rel_tol,
+            settings=settings,
+            model=model,
         )
         for start in contact_candidates(near, starts)
     ]
@@ -291,9 +305,10 @@ def contact_convergence(
     order: consecutive iterates of the attractor), down to ``min_count`` (module docstring).
 
     ``samples``, ``in_basin``, ``theta1``, ``dtheta1``, ``gamma``, ``n_max`` and further keywords:
-    :func:`measure_contact`'s; ``full``: its :class:`Contact` over all samples, when already
-    measured; ``tol``: relative change below which the distance counts as settled. **Returns**
-    :class:`ContactConvergence`. ``ValueError`` for ``min_count < 1`` or ``tol`` not in (0, 1).
+    :func:`measure_contact`'s (``model=`` among them); ``full``: its :class:`Contact` over all
+    samples, when already measured; ``tol``: relative change below which the distance counts as
+    settled. **Returns** :class:`ContactConvergence`. ``ValueError`` for ``min_count < 1`` or
+    ``tol`` not in (0, 1).
     """
     from .. import _checks
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import _checks
 from ..model import wcs
+from ..models import check_model
 from .areas import area_with_error
 from .entropy import BasinEntropy, basin_entropy, step_classes
 from .uncertainty import (
@@ -84,6 +85,7 @@ def grid_metrics(
     alpha_fit: str = "linear",
     alpha_tol: float = LINEAR_REGION_TOL,
     n_max: int | None = None,
+    model=None,
 ) -> GridMetrics:
     """Every number of :class:`GridMetrics` from one steps grid (``steps``: integer counts >= 0,
     ``in_basin``: boolean; 2-D ``(len(y), len(x))`` arrays on the uniform cell-centre axes ``x``,
@@ -91,11 +93,13 @@ def grid_metrics(
     linear region of log f, relative tolerance ``alpha_tol``) or ``"all"`` (every shift with f > 0).
     ``n_max``: the grid's step cap; ``None``: the largest count, where B is not empty (its points
     walked ``n_max`` steps), else unknown. Counts above it, ``n_preimages > n_max - 1`` (S^-n(D) is
-    ``steps >= n + 1``) and ``n_classes > n_max`` are refused."""
+    ``steps >= n + 1``) and ``n_classes > n_max`` are refused. ``model``: a
+    :class:`walker.models.Model` (None: the paper's model); it sets the range of ``gamma`` (nothing
+    here runs a kernel, and W^cs is the same for every model)."""
     if alpha_fit not in ALPHA_FITS:
         raise ValueError(f"alpha_fit must be one of {ALPHA_FITS}, got {alpha_fit!r}")
     steps, in_b = _checks.step_counts(steps, in_basin, ndim=2)
-    _checks.gamma(gamma)
+    check_model(model).check_gamma(gamma)
     if n_max is not None:
         n_max = _checks.n_max(n_max)
         if steps.size and steps.max() > n_max:
@@ -142,8 +146,8 @@ def grid_metrics(
     )
     k_used = ks[ok] if ok.any() else np.array([0])
     ent = basin_entropy(step_classes(steps, in_b, int(n_classes)), int(entropy_box))
-    wd = width_profile(steps >= 1, x, y, frame, gamma, int(n_bins))
-    wb = width_profile(in_b, x, y, frame, gamma, int(n_bins))
+    wd = width_profile(steps >= 1, x, y, frame, gamma, int(n_bins), model=model)
+    wb = width_profile(in_b, x, y, frame, gamma, int(n_bins), model=model)
     return GridMetrics(
         area_D=a_d,
         area_D_err=e_d,

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import gamma as _check_gamma
 from ..frames import check_frame as _check_frame
 from ..model import wcs
+from ..models import check_model
 from ._grid import _cell_area, _check_grid, _section_coords
 
 __all__ = ["width_profile"]
 
 
-def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
+def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None, model=None):
     """Width of a thin set across W^cs (``theta1' = -2 sin((theta1 - gamma)/2)``) along it.
 
     The cells of ``mask`` are binned by their ``theta1`` (the position along W^cs, which is a graph
@@ -25,10 +25,12 @@ def width_profile(mask, x, y, frame, gamma, n_bins, *, theta1_range=None):
     ``theta1_range``: bin edges span this interval (default: the theta1 range of the grid's cell
     centres; bins at the ends of a rotated grid are only partly covered). Returns a dict of arrays
     of length ``n_bins``: ``theta1`` (bin centres), ``width``, ``extent`` (NaN where the bin holds
-    no cell of the set), ``offset_min``, ``offset_max``, ``count``, ``clipped``.
+    no cell of the set), ``offset_min``, ``offset_max``, ``count``, ``clipped``. ``model``: a
+    :class:`walker.models.Model` (None: the paper's model); it only sets the range of ``gamma``
+    (W^cs is the stance equation's, the same for every model).
     """
     _check_frame(frame)
-    g = _check_gamma(gamma)
+    g = check_model(model).check_gamma(gamma)
     if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
         raise ValueError(f"n_bins must be an integer >= 1, got {n_bins!r}")
     mask = _check_grid(mask, x, y)

@@ -185,23 +185,28 @@ def _cells_needed(cells, error, order, target):
     return int(math.ceil(cells * (error / target) ** (1.0 / p)))
 
 
-def walker_map(gamma_settings=None):
-    """The stride map as the chain's ``step(points, slope) -> (images, fell)`` on ``(n, 2)``."""
+def walker_map(gamma_settings=None, model=None):
+    """The stride map as the chain's ``step(points, slope) -> (images, fell)`` on ``(n, 2)``;
+    ``model``: a :class:`walker.models.Model` (None: the paper's model)."""
 
     def step(x, g):
-        a, b, _, f = stride(x[:, 0], x[:, 1], g, settings=gamma_settings)
+        a, b, _, f = stride(x[:, 0], x[:, 1], g, settings=gamma_settings, model=model)
         return np.stack([a, b], axis=-1), f != 0
 
     return step
 
 
-def attractor_starts(gamma, attractor=None, *, settings=None, n_samples=64):
+def attractor_starts(gamma, attractor=None, *, settings=None, n_samples=64, model=None):
     """Start points on the attractor: the points of its periodic orbit, else ``n_samples`` samples.
 
     ``attractor``: a :class:`walker.Attractor` (default: ``walker.attractor(gamma, 2000, 2000,
-    seed=0)``). **Returns** ``(p, 2)``. ``ValueError`` where the walker fell (no attractor).
+    seed=0, model=model)``). ``model``: a :class:`walker.models.Model` (None: the paper's model).
+    **Returns** ``(p, 2)``. ``ValueError`` where the walker fell (no attractor).
     """
-    a = _attractor(gamma, 2000, 2000, 0, settings=settings) if attractor is None else attractor
+    if attractor is None:
+        a = _attractor(gamma, 2000, 2000, 0, settings=settings, model=model)
+    else:
+        a = attractor
     if a.fell:
         raise ValueError(f"no attractor at gamma={gamma}: the deterministic walker falls")
     if a.orbit is not None:
@@ -210,7 +215,7 @@ def attractor_starts(gamma, attractor=None, *, settings=None, n_samples=64):
     return np.asarray(a.points, dtype=float)[idx]
 
 
-def _pilot(gamma, sigma, starts, n_walkers, n_steps, seed, settings):
+def _pilot(gamma, sigma, starts, n_walkers, n_steps, seed, settings, model=None):
     nodes, weights = slope_quadrature(gamma, sigma, PILOT_BINS)
     rng = np.random.default_rng(seed)
     x = starts[np.arange(n_walkers) % starts.shape[0]].copy()
@@ -222,7 +227,7 @@ def _pilot(gamma, sigma, starts, n_walkers, n_steps, seed, settings):
         ok = np.zeros(x.shape[0], dtype=bool)
         for jj in np.unique(j):
             sel = j == jj
-            a, b, _, f = stride(x[sel, 0], x[sel, 1], float(nodes[0, jj]), settings=settings)
+            a, b, _, f = stride(x[sel, 0], x[sel, 1], float(nodes[0, jj]), settings=settings, model=model)
             nxt[sel, 0], nxt[sel, 1], ok[sel] = a, b, f == 0
         strides += x.shape[0]
         x = nxt[ok]
@@ -233,20 +238,31 @@ def _pilot(gamma, sigma, starts, n_walkers, n_steps, seed, settings):
 
 
 def chain_region(
-    gamma, sigma, starts, cells, *, pad=0.25, pilot_walkers=256, pilot_steps=2000, seed=0, settings=None
+    gamma,
+    sigma,
+    starts,
+    cells,
+    *,
+    pad=0.25,
+    pilot_walkers=256,
+    pilot_steps=2000,
+    seed=0,
+    settings=None,
+    model=None,
 ):
     """The box of cells around the reachable cloud of noisy orbits from ``starts`` (module docstring).
 
     **Arguments**: ``cells``: cells per principal axis, an int or ``(n_major, n_minor)``; ``pad``:
     margin on each side as a fraction of the cloud's extent; the pilot: ``pilot_walkers`` orbits of
-    at most ``pilot_steps`` strides, slopes from ``numpy.random.default_rng(seed)``.
+    at most ``pilot_steps`` strides, slopes from ``numpy.random.default_rng(seed)``; ``model``: a
+    :class:`walker.models.Model` (None: the paper's model).
     **Returns** ``(grid, pilot_strides)``: a :class:`walker.terrain.cells.CellGrid` in the frame
     ``z = axes (x - origin)`` (rad), and the strides the pilot took.
     """
     shape = check_cells(cells)
     if _checks.real("pad", pad) < 0:
         raise ValueError(f"pad must be a finite number >= 0, got {pad!r}")
-    cloud, strides = _pilot(gamma, sigma, starts, pilot_walkers, pilot_steps, seed, settings)
+    cloud, strides = _pilot(gamma, sigma, starts, pilot_walkers, pilot_steps, seed, settings, model)
     origin = cloud.mean(axis=0)
     if cloud.shape[0] > 2:
         _, vec = np.linalg.eigh(np.cov(cloud.T))
@@ -287,6 +303,7 @@ def chain_levels(
     settings=None,
     workers=1,
     max_states=2_000_000,
+    model=None,
 ):
     """The chain at successive resolutions of one box (one pilot, :func:`chain_region`).
 
@@ -298,7 +315,7 @@ def chain_levels(
     ``(p, 2)``, the pilot's strides and the list of :class:`Level`. Arguments are checked before
     anything runs.
     """
-    gamma, sigma = _check_gamma(gamma), check_sigma(sigma)
+    gamma, sigma = _check_gamma(gamma, model), check_sigma(sigma)
     if sigma == 0.0:
         # the attractor's cells map into themselves for ever: I - Q is singular
         raise ValueError(
@@ -320,7 +337,7 @@ def chain_levels(
             return fixed[len(levels)] if len(levels) < len(fixed) else None
 
     first = pick([])
-    starts = attractor_starts(gamma, attractor, settings=settings)
+    starts = attractor_starts(gamma, attractor, settings=settings, model=model)
     box, strides = chain_region(
         gamma,
         sigma,
@@ -331,8 +348,9 @@ def chain_levels(
         pilot_steps=pilot_steps,
         seed=seed,
         settings=settings,
+        model=model,
     )
-    step = walker_map(settings)
+    step = walker_map(settings, model)
     nodes, weights = slope_quadrature(gamma, sigma, n_slopes, m * m)
     lift_nodes, lift_weights = slope_quadrature(gamma, sigma, LIFT_BINS, m * m)
     levels, shape = [], first
@@ -373,7 +391,8 @@ def terrain_chain(
     :class:`walker.Attractor` (default computed, :func:`attractor_starts`); ``pad``,
     ``pilot_walkers``, ``pilot_steps``, ``seed``: the region (:func:`chain_region`, one pilot for
     all levels); ``settings``; ``workers``: threads over slope nodes; ``max_states``: refuse larger
-    chains.
+    chains; ``model``: a :class:`walker.models.Model` (None: the paper's model; the terrain's slopes
+    stay in (0, 0.1) whatever the model).
 
     **Returns** a :class:`TerrainChain` (the finest level, with the convergence of all).
     ``ValueError`` for a slope outside (0, 0.1), ``sigma <= 0`` or non-finite, ``cells`` or

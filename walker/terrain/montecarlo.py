@@ -151,6 +151,7 @@ def walk(
     settings=None,
     parallel=True,
     counter=None,
+    model=None,
 ):
     """Successful strides before the fall of walkers from flat arrays of starts (module docstring).
 
@@ -158,12 +159,14 @@ def walk(
     ``gamma``, ``sigma``: the slope law (rad); ``index`` ``(n,)``: stream indices (integers >= 0);
     ``n_max``: cap of one counter call (1..32767); ``max_rounds``: calls at most; ``counter``: a
     function with the signature of :func:`walker.noisy_count_steps` (default; tests pass
-    stand-ins); ``parallel``: passed to it.
+    stand-ins); ``parallel``: passed to it; ``model``: a :class:`walker.models.Model` (None: the
+    paper's model), passed to the counter as ``model=`` when not None.
 
     **Returns** ``(steps, censored, strides)``: int64 ``(n,)`` totals (censored walkers at
     ``n_max max_rounds``), bool ``(n,)``, and the number of strides simulated.
     """
     count = noisy_count_steps if counter is None else counter
+    extra = {} if model is None else {"model": model}
     n_max = _checks.n_max(n_max)
     max_rounds = _check_int("max_rounds", max_rounds, 1)
     seed = _check_seed(seed)
@@ -194,6 +197,7 @@ def walk(
             settings=settings,
             start_index=idx[alive],
             parallel=parallel,
+            **extra,
         )
         s = np.asarray(s, dtype=np.int64)
         total[alive] += s
@@ -255,8 +259,8 @@ def survival_summary(steps, censored, n_cap):
     return mean, sem, surv, tail
 
 
-def _check_walk_args(gamma, sigma, n_walkers, n_max, max_rounds, seed):
-    gamma, sigma = _check_gamma(gamma), check_sigma(sigma)
+def _check_walk_args(gamma, sigma, n_walkers, n_max, max_rounds, seed, model=None):
+    gamma, sigma = _check_gamma(gamma, model), check_sigma(sigma)
     n_walkers = _check_int("n_walkers", n_walkers, 1)
     n_max = _checks.n_max(n_max)
     max_rounds = _check_int("max_rounds", max_rounds, 1)
@@ -275,6 +279,7 @@ def attractor_lifetime(
     settings=None,
     parallel=True,
     counter=None,
+    model=None,
 ):
     """Monte Carlo of the steps to fall from the attractor on rough terrain.
 
@@ -282,7 +287,8 @@ def attractor_lifetime(
     (rad, >= 0); ``n_walkers``: walkers (>= 1; reported numbers use >= 1000), spread evenly over
     the start points (:func:`walker.terrain.chain.attractor_starts`: the periodic orbit's points,
     or attractor samples when chaotic; ``attractor``: a :class:`walker.Attractor` to take them from);
-    ``seed``: Philox key; ``n_max``, ``max_rounds``, ``counter``, ``parallel``: as in :func:`walk`.
+    ``seed``: Philox key; ``n_max``, ``max_rounds``, ``counter``, ``parallel``, ``model``: as in
+    :func:`walk` (the default attractor is the model's).
 
     **Returns** an :class:`AttractorLifetime`. ``ValueError`` for a slope outside (0, 0.1),
     ``sigma`` negative or non-finite, ``n_walkers < 1``, ``n_max`` outside 1..32767,
@@ -290,9 +296,9 @@ def attractor_lifetime(
     """
     t0 = time.perf_counter()
     gamma, sigma, n_walkers, n_max, max_rounds, seed = _check_walk_args(
-        gamma, sigma, n_walkers, n_max, max_rounds, seed
+        gamma, sigma, n_walkers, n_max, max_rounds, seed, model
     )
-    starts = attractor_starts(gamma, attractor, settings=settings)
+    starts = attractor_starts(gamma, attractor, settings=settings, model=model)
     which = np.arange(n_walkers) % starts.shape[0]
     steps, cens, strides = walk(
         starts[which, 0],
@@ -306,6 +312,7 @@ def attractor_lifetime(
         settings=settings,
         parallel=parallel,
         counter=counter,
+        model=model,
     )
     n_cap = n_max * max_rounds
     mean, sem, surv, tail = survival_summary(steps, cens, n_cap)
@@ -352,6 +359,7 @@ def lifetime_map(
     parallel=True,
     chunk=_CHUNK,
     counter=None,
+    model=None,
 ):
     """Mean steps to fall and survival probability at every point of an array of starts.
 
@@ -365,14 +373,14 @@ def lifetime_map(
     for the results, and does not change them; ``max_rounds``: 1 by default, so ``n_cap = n_max``
     and a point of the deterministic basin costs ``n_max`` strides per walker, not more (raise it
     where lifetimes near the cap matter); ``seed``, ``n_max``, ``settings``, ``parallel``,
-    ``counter``: as in :func:`walk`.
+    ``counter``, ``model``: as in :func:`walk`.
 
     **Returns** a :class:`LifetimeMap`. ``ValueError`` as :func:`attractor_lifetime`, and for
     ``n_survive`` outside ``0 .. n_cap``, non-integer or negative point indices, a ``point_index``
     of another shape, or stream indices that would pass 2^64.
     """
     gamma, sigma, n_walkers, n_max, max_rounds, seed = _check_walk_args(
-        gamma, sigma, n_walkers, n_max, max_rounds, seed
+        gamma, sigma, n_walkers, n_max, max_rounds, seed, model
     )
     n_cap = n_max * max_rounds
     n_survive = _check_int("n_survive", n_survive, 0)
@@ -415,6 +423,7 @@ def lifetime_map(
             settings=settings,
             parallel=parallel,
             counter=counter,
+            model=model,
         )
         strides += st
         s = steps.reshape(-1, n_walkers).astype(float)

@@ -85,7 +85,8 @@ class Comparison(NamedTuple):
 
 def chain_convergence(gamma, sigma, cells=(64, 128, 256, 512), m=1, n_slopes=64, *, workers=1, **kwargs):
     """The chain at each of ``cells`` (increasing) on one box (:func:`walker.terrain.chain.chain_levels`);
-    the other arguments are passed on. **Returns** a :class:`ChainConvergence`."""
+    the other arguments are passed on (``model=``: a :class:`walker.models.Model`, None: the paper's
+    model, among them). **Returns** a :class:`ChainConvergence`."""
     cells = tuple(cells)
     if len(cells) < 2:
         raise ValueError("the convergence study needs at least two resolutions")
@@ -147,20 +148,22 @@ def compare(
     seed=0,
     workers=1,
     counter=None,
+    model=None,
     **kwargs,
 ):
     """Monte Carlo from the attractor and the chain's convergence study at one ``(gamma, sigma)``.
 
     ``n_walkers``, ``seed``, ``counter``: the Monte Carlo's; ``cells``, ``m``, ``n_slopes``,
-    ``workers`` and further keywords: the chain's (:func:`chain_convergence`). **Returns** a
+    ``workers`` and further keywords: the chain's (:func:`chain_convergence`); ``model``: a
+    :class:`walker.models.Model` (None: the paper's model), for both. **Returns** a
     :class:`Comparison`. The Monte Carlo runs only the walkers and needs no chain; the chain's
     stream (its pilot) is seeded apart, so the two are independent estimates.
     """
     t0 = time.perf_counter()
-    mc = attractor_lifetime(gamma, sigma, n_walkers, seed=seed, counter=counter)
+    mc = attractor_lifetime(gamma, sigma, n_walkers, seed=seed, counter=counter, model=model)
     t_mc = time.perf_counter() - t0
     q, q_sem = decay_rate(mc.steps, mc.steps >= mc.n_cap if mc.n_censored else None)
-    conv = chain_convergence(gamma, sigma, cells, m, n_slopes, workers=workers, **kwargs)
+    conv = chain_convergence(gamma, sigma, cells, m, n_slopes, workers=workers, model=model, **kwargs)
     diff = float(conv.mean[-1] - mc.mean)
     return Comparison(
         float(gamma),
