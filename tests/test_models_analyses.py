@@ -61,3 +61,11 @@ def test_the_model_sets_the_slope_range():
 def test_short_period_orbit_of_a_model_needs_a_guess():
     with pytest.raises(ValueError, match="needs a guess"):
         short_period_orbit(0.011, model=controlled(hip_stiffness=0.5))
+
+
+def test_continue_orbits_of_a_model_from_level_ground():
+    model = controlled(push_off=0.08)
+    start = periodic_orbit(0.0, 1, model=model)
+    branch = walker.continue_orbits([0.0, 0.001], start=start, model=model)
+    assert branch.converged.all() and branch.model is model
+    assert np.array_equal(branch.points[0], start.points)
