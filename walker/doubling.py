@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from ._checks import gamma as _check_gamma
 from ._checks import integer as _check_int
 from .orbits import (
     _CONT_STEP_SHORT,
@@ -24,6 +23,7 @@ from .orbits import (
     iterate_map,
     periodic_orbit,
 )
+from .stride import _check_gamma
 from .stride import check_settings as _check_settings
 
 __all__ = [
@@ -78,27 +78,30 @@ def flip_function(orbit):
 class _Follower:
     """Orbit as a function of gamma, each solve seeded from the nearest gamma already solved."""
 
-    def __init__(self, orbit, tol, settings):
+    def __init__(self, orbit, tol, settings, model=None):
         self.solved = {orbit.gamma: orbit}
         self.period = orbit.period
         self.tol = tol
         self.settings = settings
+        self.model = model
 
     def __call__(self, gamma):
         g0 = min(self.solved, key=lambda g: abs(g - gamma))
         near = self.solved[g0]
         if abs(gamma - g0) > _CONT_STEP_SHORT:
             z = _continue_point(
-                near.points[0], g0, gamma, self.period, _CONT_STEP_SHORT, self.tol, self.settings
+                near.points[0], g0, gamma, self.period, _CONT_STEP_SHORT, self.tol, self.settings, self.model
             )
         else:
             z = near.points[0]
-        orb = _solve(z, gamma, self.period, self.tol, self.settings)
+        orb = _solve(z, gamma, self.period, self.tol, self.settings, self.model)
         self.solved[float(gamma)] = orb
         return orb
 
 
-def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, tol=1e-13, xtol=1e-12):
+def period_doubling(
+    gamma_lo, gamma_hi, period=1, start=None, *, settings=None, tol=1e-13, xtol=1e-12, model=None
+):
     """Slope where a multiplier of the period-``period`` orbit crosses -1, by brentq on
     :func:`flip_function` along the continued orbit.
 
@@ -106,7 +109,7 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
     defaults. Raises ``ValueError`` unless the flip function changes sign on the bracket.
     **Returns** a :class:`PeriodDoubling`.
     """
-    lo_, hi_ = _check_gamma(gamma_lo), _check_gamma(gamma_hi)
+    lo_, hi_ = _check_gamma(gamma_lo, model), _check_gamma(gamma_hi, model)
     if not lo_ < hi_:
         raise ValueError(f"need gamma_lo < gamma_hi, got [{gamma_lo!r}, {gamma_hi!r}]")
     period = _check_int("period", period, 1)
@@ -119,11 +122,12 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
         orb = periodic_orbit(
             gamma_lo,
             period,
-            None if start is None else _seed_point(start, gamma_lo, period, tol, settings),
+            None if start is None else _seed_point(start, gamma_lo, period, tol, settings, model),
             settings=settings,
             tol=tol,
+            model=model,
         )
-    follow = _Follower(orb, tol, settings)
+    follow = _Follower(orb, tol, settings, model)
     f_lo, f_hi = flip_function(orb), flip_function(follow(gamma_hi))
     if not f_lo * f_hi < 0.0:
         raise ValueError(
@@ -141,10 +145,10 @@ def period_doubling(gamma_lo, gamma_hi, period=1, start=None, *, settings=None, 
     )
 
 
-def _scan_flip(orbit, dg, g_max, tol, settings):
+def _scan_flip(orbit, dg, g_max, tol, settings, model=None):
     """Step gamma up from ``orbit.gamma`` by ``dg`` until the flip function changes sign.
     Returns ``(lo_orbit, gamma_hi)``."""
-    follow = _Follower(orbit, tol, settings)
+    follow = _Follower(orbit, tol, settings, model)
     lo = orbit
     f_lo = flip_function(lo)
     g = orbit.gamma
@@ -157,23 +161,25 @@ def _scan_flip(orbit, dg, g_max, tol, settings):
     raise ValueError(f"no flip of the period-{orbit.period} orbit in [{orbit.gamma}, {g_max}]")
 
 
-def _doubled_orbit(flip, gamma, tol, settings, eps=1e-4, n_iter=2000):
+def _doubled_orbit(flip, gamma, tol, settings, model=None, eps=1e-4, n_iter=2000):
     """The period-2p orbit born at ``flip``, at a slope ``gamma`` just past it: iterate S^p from the
     old orbit perturbed by ``eps`` along the flip eigenvector (it is attracting there), then Newton."""
     p = flip.period
-    old = periodic_orbit(gamma, p, flip.orbit.points[0], settings=settings, tol=tol)
+    old = periodic_orbit(gamma, p, flip.orbit.points[0], settings=settings, tol=tol, model=model)
     z = old.points[0] + eps * flip.flip_vector
-    end, _, fell = iterate_map(z, gamma, p * n_iter, settings=settings)
+    end, _, fell = iterate_map(z, gamma, p * n_iter, settings=settings, model=model)
     if fell[0]:
         raise ValueError(f"orbit seeded near the flip at gamma={flip.gamma} fell")
-    new = periodic_orbit(gamma, 2 * p, end[0], settings=settings, tol=tol)
+    new = periodic_orbit(gamma, 2 * p, end[0], settings=settings, tol=tol, model=model)
     split = float(np.max(np.abs(new.points[0] - new.points[p])))
     if split < 1e-7:
         raise ValueError(f"the period-{2 * p} solve at gamma={gamma} collapsed onto the period-{p} orbit")
     return new
 
 
-def period_doubling_cascade(n=3, *, gamma_start=0.0145, settings=None, tol=1e-13, first_scan_step=1e-4):
+def period_doubling_cascade(
+    n=3, *, gamma_start=0.0145, settings=None, tol=1e-13, first_scan_step=1e-4, model=None
+):
     """The first ``n`` flips of the cascade 1 -> 2 -> 4 -> ... of the long-period gait.
 
     From ``gamma_start`` gamma is stepped up (``first_scan_step``; later 2% of the last flip
@@ -183,22 +189,22 @@ def period_doubling_cascade(n=3, *, gamma_start=0.0145, settings=None, tol=1e-13
     **Returns** a :class:`Cascade`.
     """
     n = _check_int("n", n, 0)
-    _check_gamma(gamma_start)
+    _check_gamma(gamma_start, model)
     _checks.positive("first_scan_step", first_scan_step)
     tol = _checks.positive("tol", tol, TOL_MAX)
     _check_settings(settings)
-    orbit = periodic_orbit(gamma_start, 1, settings=settings, tol=tol)
+    orbit = periodic_orbit(gamma_start, 1, settings=settings, tol=tol, model=model)
     flips = []
     dg = first_scan_step
     interval = None
     for _ in range(n):
-        lo, hi = _scan_flip(orbit, dg, 0.0195, tol, settings)
-        flip = period_doubling(lo.gamma, hi, orbit.period, lo, settings=settings, tol=tol)
+        lo, hi = _scan_flip(orbit, dg, 0.0195, tol, settings, model)
+        flip = period_doubling(lo.gamma, hi, orbit.period, lo, settings=settings, tol=tol, model=model)
         if flips:
             interval = flip.gamma - flips[-1].gamma
         flips.append(flip)
         offset = 1e-4 if interval is None else 0.05 * interval
-        orbit = _doubled_orbit(flip, flip.gamma + offset, tol, settings)
+        orbit = _doubled_orbit(flip, flip.gamma + offset, tol, settings, model)
         dg = first_scan_step if interval is None else 0.02 * interval
     gam = np.array([f.gamma for f in flips])
     d = np.diff(gam)
