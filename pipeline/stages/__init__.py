@@ -5,7 +5,19 @@ Adding a stage = one module defining ``STAGE`` + one line below.
 
 from __future__ import annotations
 
-from . import attractor, contact, linearized, manifolds, metrics, preimage, steps, sweep, terrain, terrain_map
+from . import (
+    attractor,
+    contact,
+    linearized,
+    manifolds,
+    metrics,
+    param_sweep,
+    preimage,
+    steps,
+    sweep,
+    terrain,
+    terrain_map,
+)
 from .base import Stage, Tiling
 
 STAGES: dict[str, Stage] = {
@@ -19,6 +31,7 @@ STAGES: dict[str, Stage] = {
         contact,
         metrics,
         sweep,
+        param_sweep,
         terrain,
         terrain_map,
     )

@@ -54,7 +54,9 @@ def build(cfg: dict, inputs: dict):
     gam = sweep_gammas(s)
     keys = ("n_transient", "n_samples", "n_doublings", "gamma_ref", "crisis_bracket", "crisis_tol")
     keys += ("crisis_steps", "crisis_seeds", "lifetime_offsets", "n_lifetimes", "lifetime_n_max")
-    r = crisis_sweep(gam, **{k: s[k] for k in keys}, settings=integrator_settings(cfg["integrator"]))
+    r = crisis_sweep(
+        gam, **{k: s[k] for k in keys}, settings=integrator_settings(cfg["integrator"]), model=model_of(cfg)
+    )
     sw, cascade, fit = r.sweep, r.cascade, r.fit
     dg = distance_gammas(s)
     dist, lower, grid_dist = (np.full(dg.size, np.nan) for _ in range(3))

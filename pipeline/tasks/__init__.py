@@ -54,7 +54,7 @@ def run_task(cfg: dict, run_dir: str) -> Runner:
         if task in ("basin", "paper"):
             basin(runner, cfg)
         if task in ("crisis", "paper"):
-            crisis(runner, cfg)
+            crisis(runner, cfg, run_dir)
         if task == "metrics-table":
             metrics_table(runner, cfg, run_dir)
         if task in ("figures", "paper"):

@@ -32,5 +32,16 @@ def basin(runner: Runner, cfg: dict) -> None:
         runner.ensure(name, c)
 
 
-def crisis(runner: Runner, cfg: dict) -> None:
-    runner.ensure("sweep", cfg)
+def crisis_stage(cfg: dict) -> str:
+    """The stage of task=crisis: the slope sweep, or the sweep along a model parameter."""
+    return "sweep" if cfg["sweep"]["parameter"] == "gamma" else "param_sweep"
+
+
+def crisis(runner: Runner, cfg: dict, run_dir: str | None = None) -> None:
+    stage = crisis_stage(cfg)
+    res = runner.ensure(stage, cfg)
+    if stage == "param_sweep" and run_dir is not None:
+        from ..figures.param_sweep import draw_param_sweep  # matplotlib: only when drawing
+        from ..store import open_dataset
+
+        draw_param_sweep(open_dataset(res.path), cfg["gamma"], f"{run_dir}/figures")

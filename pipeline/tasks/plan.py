@@ -9,7 +9,7 @@ from ..config.grids import FIGURE_TASKS
 from ..config.keys import known_keys
 from ..config.validate import check_sections
 from ..stages import STAGES
-from .basin import basin_jobs
+from .basin import basin_jobs, crisis_stage
 from .metrics_table import metrics_jobs
 
 __all__ = [
@@ -30,7 +30,7 @@ def task_jobs(cfg: dict) -> list[tuple[str, dict]]:
     if task in ("basin", "paper"):
         out += basin_jobs(cfg)
     if task in ("crisis", "paper"):
-        out.append(("sweep", cfg))
+        out.append((crisis_stage(cfg), cfg))
     if task == "metrics-table":
         out += metrics_jobs(cfg)
     if task in FIGURE_TASKS:

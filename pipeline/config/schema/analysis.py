@@ -192,9 +192,48 @@ class SweepConf:
         default="default",
         metadata=meta("grid preset of those distances", Choice(known_grids, prefix="a preset: ")),
     )
+    parameter: str = field(
+        default="gamma",
+        metadata=meta(
+            "the sweep's axis: gamma, or a parameter of the model (at the slope gamma)",
+            Choice(("gamma", "hip_stiffness", "push_off", "push_off_gain")),
+        ),
+    )
+    values: list[float] = field(
+        default_factory=lambda: [0.0, 2.0],
+        metadata=meta("[lo, hi] of a model parameter's sweep", Window(hi_max=1e6)),
+    )
+    n_values: int = field(default=41, metadata=meta("values in a model parameter's sweep", Integer(2, 10**5)))
+    parameter_bracket: list[float] = field(
+        default_factory=list,
+        metadata=meta(
+            "bracket of a model parameter's crisis bisection ([] = none)", ListOf(Number(0.0, 1e6))
+        ),
+    )
+    parameter_tol: float = field(
+        default=1e-4, metadata=meta("width of a model parameter's final crisis bracket", Number(1e-15, 1e6))
+    )
 
     @staticmethod
     def relations(s: dict, cfg: dict) -> None:
+        if s["parameter"] != "gamma":
+            from ..model import model_of
+
+            model = model_of(cfg)
+            if s["parameter"] not in model.params:
+                fail(
+                    "sweep.parameter",
+                    f"gamma or a parameter of model {model.name} ({', '.join(model.params) or 'none'})",
+                    s["parameter"],
+                )
+            pb = s["parameter_bracket"]
+            if pb and not (len(pb) == 2 and pb[0] < pb[1]):
+                fail("sweep.parameter_bracket", "[] or [lo, hi] with lo < hi", pb)
+            for v in (*s["values"], *pb):
+                try:
+                    model.replace(**{s["parameter"]: v})
+                except ValueError as exc:
+                    fail(f"sweep.{s['parameter']}", str(exc), v)
         room = 0.1 - s["crisis_bracket"][1]
         if any(off >= room for off in s["lifetime_offsets"]):
             fail(
