@@ -1,20 +1,28 @@
-"""walker: the simplest walking model (Garcia et al. 1998, beta -> 0) as fast, verified numerics.
+"""walker: passive and controlled bipedal walkers (the simplest walking model, Garcia et al. 1998, and
+its controlled variant) as fast, verified numerics.
 
-Pure numerics on arrays (numpy, scipy, numba; no IO, no dask, no plotting). One module per concept:
-:mod:`~walker.model` (equations, jump T, energy, W^cs), :mod:`~walker.frames` (section and rotated
-coordinates), :mod:`~walker.grid` (grids of starting points), :mod:`~walker.integrate` (Taylor
-integrator, heelstrike location), :mod:`~walker.events` (heelstrike location on one integrator step),
-:mod:`~walker.stride` (S and step counting), :mod:`~walker.lanes` and :mod:`~walker.simd` (the
-stride kernel across SIMD lanes), :mod:`~walker.noise` and :mod:`~walker.philox` (strides on a
-rough slope, counter-based random slopes), :mod:`~walker.capture`,
-:mod:`~walker.capture_regions`, :mod:`~walker.capture_plan` (early capture), :mod:`~walker.refine`
-(boundary refinement of a tile), :mod:`~walker.orbits`, :mod:`~walker.doubling`,
-:mod:`~walker.attractor`, :mod:`~walker.bifurcation`, :mod:`~walker.sweep` (the crisis sweep),
-:mod:`~walker.separatrix`, :mod:`~walker.linearized`, :mod:`~walker.metrics` (areas, uncertainty
-exponent, entropies, widths, distances, contact), :mod:`~walker.terrain` (lifetimes on rough
-terrain: Monte Carlo and the cell Markov chain), :mod:`~walker.variational` (the stride's Jacobian
-from the variational equations), :mod:`~walker.paper` (the paper's windows), :mod:`~walker.limits`
-(ranges the config layer checks too).
+Pure numerics on arrays (numpy, scipy, numba; no IO, no dask, no plotting), in floors that import
+downwards only (an import-linter contract in pyproject.toml keeps them):
+
+1. **models** -- what a walker is: :mod:`~walker.models` (parameters, ranges, the equations every
+   kernel uses: swing recurrence, jump with push-off, falls).
+2. **kernels** -- strides of any model: :mod:`~walker.integrate` (Taylor integrator and its settings),
+   :mod:`~walker.events` (heelstrike location), :mod:`~walker.simd` and :mod:`~walker.lanes` (the
+   lane engine), :mod:`~walker.stride_kernels` (one stride, the one step-counting driver for
+   deterministic and rough slopes, orbits), :mod:`~walker.capture`, :mod:`~walker.philox`.
+3. **drivers** -- the public functions on arrays: :mod:`~walker.stride` (S, step counting),
+   :mod:`~walker.noise` (rough slopes), :mod:`~walker.variational` (the stride's Jacobian),
+   :mod:`~walker.feedback` (the push-off feedback's target gait).
+4. **analyses** -- :mod:`~walker.orbits`, :mod:`~walker.doubling`, :mod:`~walker.attractor`,
+   :mod:`~walker.bifurcation`, :mod:`~walker.sweep` and :mod:`~walker.parameter_sweep` (crisis sweeps
+   along the slope or a model parameter), :mod:`~walker.separatrix`, :mod:`~walker.linearized`,
+   :mod:`~walker.metrics`, :mod:`~walker.refine`, :mod:`~walker.capture_plan`,
+   :mod:`~walker.capture_regions`, :mod:`~walker.terrain`, :mod:`~walker.robustness`,
+   :mod:`~walker.model` (the paper model's functions on arrays: W^cs, W^cu, the jump).
+
+Below them: :mod:`~walker.frames` (section and rotated coordinates), :mod:`~walker.paper` (the paper's
+windows), :mod:`~walker.limits` (ranges the config layer checks too). Every public function takes
+``model=`` (None: the paper's model).
 
 Every name of ``__all__`` is loaded on first use: ``import walker`` imports neither numba nor scipy,
 and numba's kernel cache is prepared (:mod:`walker._jit`) when the first kernel module is imported.
