@@ -11,7 +11,7 @@ import numpy as np
 
 from .integrate import FALL_BACKWARD
 from .model import wcs
-from .stride import heelstrike, stride
+from .stride import _check_gamma, heelstrike, stride
 
 __all__ = ["bisect_separatrix", "saddle_branches", "stance_orbits", "gait_arc", "BRANCHES", "ORBIT_LEVELS"]
 
@@ -45,13 +45,16 @@ def bisect_separatrix(theta1, gamma, *, tol=1e-12, settings=None, max_iter=200, 
     return np.where(ok, 0.5 * (slow + fast), np.nan)
 
 
-def saddle_branches(gamma, n, span):
-    """W^s and W^u of the stance saddle ``(gamma, 0)`` (energy level E = 1), from the saddle outwards.
+def saddle_branches(gamma, n, span, *, model=None):
+    """W^s and W^u of the stance saddle ``(gamma, 0)`` (energy level E = 1), from the saddle outwards;
+    the same for every model in ``walker.models`` (their stance equation is the paper's: ``model`` is
+    only checked, and the slope against its range).
 
     Returns ``(theta1, dtheta1)`` arrays of shape ``(4, n)`` in the order of :data:`BRANCHES`:
     ``ws+`` (theta1 > gamma, theta1' = -2 sin((theta1 - gamma)/2)), ``ws-`` (theta1 < gamma, same
     formula), ``wu+``, ``wu-`` (theta1' = +2 sin((theta1 - gamma)/2)), each over ``|theta1 - gamma| <= span``.
     """
+    _check_gamma(gamma, model)
     s = np.linspace(0.0, float(span), int(n))
     sign_side = np.array([1.0, -1.0, 1.0, -1.0])[:, None]
     sign_w = np.array([-1.0, -1.0, 1.0, 1.0])[:, None]
@@ -63,15 +66,17 @@ def saddle_branches(gamma, n, span):
 ORBIT_LEVELS = (-0.12, -0.06, -0.025, -0.008, 0.008, 0.025, 0.06, 0.12)
 
 
-def stance_orbits(gamma, n, span, levels=ORBIT_LEVELS):
+def stance_orbits(gamma, n, span, levels=ORBIT_LEVELS, *, model=None):
     """Stance orbits of ``theta1'' = sin(theta1 - gamma)`` at energies ``E = 1 + level``
     (``E = theta1'^2/2 + cos(theta1 - gamma)``, conserved): for each level its two branches
     ``theta1' = +-sqrt(2 (E - cos(theta1 - gamma)))`` over ``|theta1 - gamma| <= span``.
 
     Returns ``(theta1, dtheta1)`` of shape ``(2 len(levels), n)`` (rad, rad per sqrt(l/g)): rows
     ``2k`` (theta1' > 0) and ``2k + 1`` (theta1' < 0) of level ``k``, NaN where the level does not reach
-    (``E < cos(theta1 - gamma)``: the pendulum turns back before it).
+    (``E < cos(theta1 - gamma)``: the pendulum turns back before it). The stance equation is every
+    model's: ``model`` is only checked, with the slope.
     """
+    _check_gamma(gamma, model)
     x = np.linspace(-float(span), float(span), int(n))
     th = np.broadcast_to(gamma + x, (2 * len(levels), x.size)).copy()
     out = np.empty_like(th)
