@@ -6,6 +6,7 @@ defaults:
   - grid: default
   - dask: local
   - terrain: default
+  - robustness: default
   - _self_
 
 gamma: 0.011

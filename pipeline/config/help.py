@@ -17,6 +17,7 @@ TASK_HELP = {
     "metrics-table": "the metrics store of every slope, then metrics_table.csv / .md",
     "terrain": "rough terrain: lifetimes over terrain.sigmas, the map, its figures",
     "design": "the controlled walker's parameters (design.*) that maximize design.objective",
+    "robustness": "outcome map, Wada test, fatal perturbation and push, GSN, basin stability",
 }
 
 # The keys people set most; every key is in docs/configuration.md and in --cfg job.
@@ -40,6 +41,7 @@ QUICK_FORMS = (
     ("+experiment=smoke task=crisis", "the crisis sweep on a few slopes: a minute or two"),
     ("+experiment=smoke", "every figure of the paper on tiny grids"),
     ("task=terrain terrain=smoke grid=smoke", "rough terrain in seconds"),
+    ("task=robustness grid=smoke terrain=smoke", "every robustness measure in seconds"),
     ("model=controlled model.hip_stiffness=0.5 grid=smoke", "the controlled walker (hip spring k=0.5)"),
     ("gamma=0.016,0.019 --multirun", "one job per slope, sharing the cache"),
 )

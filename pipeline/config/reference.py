@@ -23,6 +23,7 @@ GROUPS = {
     "grid": "the grid preset (``conf/grid/``): sets frame, window, shape and chunk",
     "dask": "where tiles run (``conf/dask/``)",
     "terrain": "rough terrain's settings (``conf/terrain/``: the defaults, or smoke)",
+    "robustness": "robustness's settings (``conf/robustness/``: the defaults, or smoke)",
     "experiment": "no default: ``+experiment=NAME`` selects a preset of slopes, grids and task",
 }
 

@@ -5,7 +5,19 @@ Adding a stage = one module defining ``STAGE`` + one line below.
 
 from __future__ import annotations
 
-from . import attractor, contact, linearized, manifolds, metrics, preimage, steps, sweep, terrain, terrain_map
+from . import (
+    attractor,
+    contact,
+    linearized,
+    manifolds,
+    metrics,
+    preimage,
+    robustness,
+    steps,
+    sweep,
+    terrain,
+    terrain_map,
+)
 from .base import Stage, Tiling
 
 STAGES: dict[str, Stage] = {
@@ -21,6 +33,7 @@ STAGES: dict[str, Stage] = {
         sweep,
         terrain,
         terrain_map,
+        robustness,
     )
 }
 

@@ -25,6 +25,7 @@ from .analysis import (
     ManifoldsConf,
     MetricsConf,
     PreimageConf,
+    RobustnessConf,
     SweepConf,
     TerrainConf,
 )
@@ -61,6 +62,7 @@ __all__ = [
     "MetricsConf",
     "SweepConf",
     "TerrainConf",
+    "RobustnessConf",
     "FiguresConf",
     "ExperimentConf",
     "ModelConf",
@@ -69,7 +71,7 @@ __all__ = [
     "integrator_settings",
 ]
 
-TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain", "design")
+TASKS = ("basin", "crisis", "figures", "paper", "metrics-table", "terrain", "design", "robustness")
 # Per-gamma data stages of task=basin, in order.
 BASIN_STAGES = ("steps", "attractor", "manifolds", "preimage", "linearized", "contact", "metrics")
 
@@ -96,6 +98,7 @@ class Config:
     metrics: MetricsConf = field(default_factory=MetricsConf)
     sweep: SweepConf = field(default_factory=SweepConf)
     terrain: TerrainConf = field(default_factory=TerrainConf)
+    robustness: RobustnessConf = field(default_factory=RobustnessConf)
     figures: FiguresConf = field(default_factory=FiguresConf)
     experiment: ExperimentConf = field(default_factory=ExperimentConf)
     design: DesignConf = field(default_factory=DesignConf)

@@ -20,6 +20,7 @@ __all__ = [
     "MetricsConf",
     "SweepConf",
     "TerrainConf",
+    "RobustnessConf",
 ]
 
 
@@ -275,4 +276,95 @@ class TerrainConf:
                 "terrain.map_walkers",
                 "a number of walkers whose tile (map_walkers x map_chunk points) stays below 2^31",
                 t["map_walkers"],
+            )
+
+
+def _phases() -> list[float]:
+    return [round(0.05 + 0.1 * k, 10) for k in range(10)]
+
+
+@dataclass
+class RobustnessConf:
+    """How far each gait is from falling (task=robustness, walker.robustness): the three-outcome map
+    and its Wada test over the steps store, the minimal fatal perturbation, the fatal push along the
+    step, the gait sensitivity norm and local basin stability, from the stable gait (or from the
+    attractor's points where the period-1 gait is unstable)."""
+
+    n_max: int = field(
+        default=200,
+        metadata=meta("steps a perturbed walker must take not to count as fallen", Integer(1, 32767)),
+    )
+    resolution: float = field(
+        default=1e-4, metadata=meta("bracket width of a fatal radius or push (rad)", Number(1e-9, 0.1))
+    )
+    r_max: float = field(
+        default=0.5,
+        metadata=meta(
+            "largest perturbation searched (rad; larger: none found)", Number(0.0, 5.0, lo_open=True)
+        ),
+    )
+    n_directions: int = field(
+        default=64, metadata=meta("directions of the minimal fatal perturbation's scan", Integer(4, 4096))
+    )
+    phases: list[float] = field(
+        default_factory=_phases,
+        metadata=meta(
+            "phases of the fatal push (fractions of the step time)",
+            ListOf(Number(0.0, 1.0, hi_open=True, what="a fraction of the step time")),
+        ),
+    )
+    gsn_steps: int = field(
+        default=60,
+        metadata=meta("steps of each indicator summed in the gait sensitivity norm", Integer(1, 10**5)),
+    )
+    lbs_radii: list[float] = field(
+        default_factory=lambda: [0.0025, 0.005, 0.01, 0.02],
+        metadata=meta(
+            "radii of local basin stability (rad)",
+            ListOf(Number(0.0, 5.0, lo_open=True, what="a radius")),
+        ),
+    )
+    lbs_samples: int = field(
+        default=1000,
+        metadata=meta("Monte Carlo samples per radius of local basin stability", Integer(1, 10**7)),
+    )
+    seed: int = field(
+        default=0, metadata=meta("key of local basin stability's samples (Philox)", Integer(0, 2**63 - 1))
+    )
+    wada_q: int = field(
+        default=3, metadata=meta("refinement steps q of the Wada test (0: the grid alone)", Integer(0, 12))
+    )
+    entropy_box: int = field(
+        default=8,
+        metadata=meta(
+            "box side of the three-outcome basin entropy (grid points)",
+            Integer(2, lambda c: min(c["grid"]["shape"]), bounds="[2, min(grid.shape)]"),
+        ),
+    )
+    max_points: int = field(
+        default=16,
+        metadata=meta(
+            "attractor points the perturbations are measured from at a chaotic attractor (evenly spaced)",
+            Integer(1, 10**4),
+        ),
+    )
+    sigma: float = field(
+        default=0.001,
+        metadata=meta(
+            "slope spread of the mean steps to fall on rough terrain (rad; the terrain store at it)",
+            Number(0.0, 0.05, lo_open=True, what="a slope spread"),
+        ),
+    )
+
+    @staticmethod
+    def relations(r: dict, cfg: dict) -> None:
+        if not r["phases"]:
+            fail("robustness.phases", "a non-empty list of fractions of the step time in [0, 1)", r["phases"])
+        if not r["lbs_radii"]:
+            fail("robustness.lbs_radii", "a non-empty list of positive radii", r["lbs_radii"])
+        if r["resolution"] >= r["r_max"]:
+            fail(
+                "robustness.resolution",
+                f"a bracket width below robustness.r_max = {r['r_max']:g}",
+                r["resolution"],
             )

@@ -1,0 +1,2 @@
+# Robustness at the schema's defaults (pipeline/config/schema/analysis.py, RobustnessConf).
+{}
