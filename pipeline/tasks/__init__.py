@@ -9,6 +9,9 @@ metrics-table: the metrics store for ``gamma`` (or each of ``experiment.gammas``
          ``metrics_table.csv`` / ``.md`` (one row per gamma) in the run directory.
 design:  the controlled walker's parameters in the box ``design.*`` that maximize
          ``design.objective`` at ``gamma`` (pipeline.tasks.design).
+robustness: for ``gamma`` (or each of ``experiment.gammas``) the robustness store (outcome map, Wada
+         test, fatal perturbation and push, GSN, local basin stability) and the rough-terrain store at
+         ``robustness.sigma``, then its figures and report (pipeline.tasks.robustness).
 terrain: rough terrain for ``gamma`` (or each of ``experiment.gammas``): lifetimes over
          ``terrain.sigmas`` by Monte Carlo and Markov chain, the map, then its figures and report.
 """
@@ -65,6 +68,10 @@ def run_task(cfg: dict, run_dir: str) -> Runner:
             from .terrain import terrain
 
             terrain(runner, cfg, run_dir)
+        if task == "robustness":
+            from .robustness import robustness
+
+            robustness(runner, cfg, run_dir)
         if task == "design":
             from .design import design
 

@@ -41,6 +41,10 @@ def task_jobs(cfg: dict) -> list[tuple[str, dict]]:
         from .terrain import terrain_plan
 
         out += terrain_plan(cfg)
+    if task == "robustness":
+        from .robustness import robustness_plan
+
+        out += robustness_plan(cfg)
     if task == "design":
         from .design import design_jobs
 
@@ -160,6 +164,13 @@ def unused_overrides(cfg: dict, overrides, jobs) -> list[str]:
                 key == r or key.startswith(r + ".") or r.startswith(key + ".") for r in STAGES[stage].reads
             )
 
-        if not any(reads(stage) and _value(c, key) == mine for stage, c in jobs):
+        def as_given(stage, c, key=key, mine=mine):
+            # a group (terrain=smoke) is read as given when a key of it the store reads is as given
+            if _value(c, key) == mine:
+                return True
+            under = [r for r in STAGES[stage].reads if r.startswith(key + ".")]
+            return isinstance(mine, dict) and any(_value(c, r) == _value(cfg, r) for r in under)
+
+        if not any(reads(stage) and as_given(stage, c) for stage, c in jobs):
             out.append(o)
     return out
