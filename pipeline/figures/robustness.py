@@ -16,14 +16,14 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
 from walker.frames import to_frame
 
 from .base import FigureSpec, Need, Number, new_figure
 from .panels import letter, set_window
 from .stores import grid_array, grid_extent, grid_window
-from .style import COLOR_ATTRACTOR, COLOR_B, COLOR_WCS, LABEL_B, LABEL_WCS
+from .style import COLOR_ATTRACTOR, COLOR_B, COLOR_BOX, COLOR_WCS, LABEL_B, LABEL_WCS
 
 __all__ = ["robustness_specs", "OUTCOME_COLORS"]
 
@@ -95,6 +95,39 @@ def _arrow(ax, ds, frame):
     ]
 
 
+def _zoom(ds, frame):
+    """The magnified window: a square around the worst point, 2.5 times the minimal fatal
+    perturbation's disc (as drawn in the frame), at least a grid cell across."""
+    p, r = np.asarray(ds["mfp_point"].values), float(ds["mfp_radius"].values)
+    x, y = ds["x"].values, ds["y"].values
+    cell = min(abs(x[1] - x[0]), abs(y[1] - y[0]))
+    phi = np.linspace(0, 2 * np.pi, 64)
+    rr = r if np.isfinite(r) else float(ds.attrs.get("r_max", 0.05))
+    cx, cy = to_frame(p[0] + rr * np.cos(phi), p[1] + rr * np.sin(phi), frame)
+    px, py = (float(np.asarray(v).ravel()[0]) for v in to_frame(p[0], p[1], frame))
+    h = max(2.5 * 0.5 * float(np.ptp(cx)), cell)
+    return (px - h, px + h), (py - h, py + h)
+
+
+def _fan(ax, ds, frame):
+    """The radial scan of the worst point: its first fatal radius in each direction, a closed curve
+    (directions with none up to r_max drawn at r_max); returns the legend handles."""
+    r, phi = np.asarray(ds["fan_radius"].values), np.asarray(ds["fan_phi"].values)
+    if not r.size:
+        return []
+    p = np.asarray(ds["mfp_point"].values)
+    r = np.where(np.isfinite(r), r, float(ds.attrs.get("r_max", 0.5)))
+    order = np.argsort(phi)
+    r, phi = np.append(r[order], r[order][0]), np.append(phi[order], phi[order][0])
+    x, y = to_frame(p[0] + r * np.cos(phi), p[1] + r * np.sin(phi), frame)
+    ax.plot(x, y, color="0.15", lw=0.9, ls=":", marker=".", ms=3, zorder=7)
+    return [
+        Line2D(
+            [], [], color="0.15", lw=0.9, ls=":", marker=".", ms=3, label="first fatal radius per direction"
+        )
+    ]
+
+
 def _map(gamma):
     rob = Need("robustness", gamma)
     numbers = {
@@ -114,7 +147,6 @@ def _map(gamma):
         handles = _outcome_image(ax, ds)
         wcs = _wcs(ax, ds, frame)
         pts = _points(ax, ds, frame)
-        arrow = _arrow(ax, ds, frame)
         set_window(ax, grid_window(ds), frame)
         ax.legend(handles=[*handles, wcs, pts], loc="lower left", fontsize=8, framealpha=0.9)
         ax.set_title(
@@ -126,19 +158,17 @@ def _map(gamma):
         _outcome_image(ax2, ds)
         _wcs(ax2, ds, frame)
         _points(ax2, ds, frame)
+        fan = _fan(ax2, ds, frame)
         arrow = _arrow(ax2, ds, frame)
-        r = float(ds["mfp_radius"].values)
-        x, y = ds["x"].values, ds["y"].values
-        cell = max(abs(x[1] - x[0]), abs(y[1] - y[0]))
-        p = np.asarray(ds["mfp_point"].values)
-        px, py = (float(np.asarray(v).ravel()[0]) for v in to_frame(p[0], p[1], frame))
-        h = max(4.0 * r * np.sqrt(2.0) if np.isfinite(r) else 0.0, 4.0 * cell)
-        set_window(ax2, ((px - h, px + h), (py - h, py + h)), frame)
+        (x0, x1), (y0, y1) = _zoom(ds, frame)
+        set_window(ax2, ((x0, x1), (y0, y1)), frame)
         ax2.set_aspect("equal")
-        if arrow:
-            ax2.legend(handles=arrow, loc="lower left", fontsize=8, framealpha=0.9)
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec=COLOR_BOX, lw=1.0, zorder=9))
+        ax2.legend(handles=[*fan, *arrow], loc="lower left", fontsize=8, framealpha=0.9)
         ax2.set_title(
-            f"minimal fatal perturbation {shown['mfp'].text}\nfrom the {shown['source'].text}", fontsize=9
+            f"magnified (blue box in A): minimal fatal perturbation {shown['mfp'].text}\n"
+            f"from the {shown['source'].text}",
+            fontsize=9,
         )
         letter(ax2, "B")
         return fig
@@ -146,9 +176,10 @@ def _map(gamma):
     caption = (
         f"Three outcomes at gamma = {gamma:g}: A, every start of the window keeps walking (B, dark red), falls "
         "forward (amber) or falls backward (blue), with W^cs cap T(H) (green) and the gait's point(s) (black); "
-        "B, magnified around the point the minimal fatal perturbation is measured from: the arrow is the "
-        "smallest perturbation in (theta1, theta1') after which the walker falls, the dashed circle its "
-        "radius (grid cells of the outcome map are coarser than the radial search)."
+        "B, magnified around the point the minimal fatal perturbation is measured from (the blue box in A): "
+        "the arrow is the smallest perturbation in (theta1, theta1') after which the walker falls, the "
+        "dashed circle its radius, the dotted curve the first fatal radius in each direction of the radial "
+        "scan (the outcome map's cells are coarser than that search)."
     )
     return FigureSpec(f"robustness_map_gamma{gamma:g}", caption, (rob,), draw, numbers)
 
@@ -266,11 +297,23 @@ def _gamma_axis(gammas, sigma):
             color="C0",
             label="Monte Carlo",
         )
-        ax.plot(gs, col(ters, "chain_mean"), "s", mfc="none", ms=8, color="C3", label="Markov chain")
+        ax.errorbar(
+            gs,
+            col(ters, "chain_mean"),
+            yerr=col(ters, "chain_error"),
+            fmt="s",
+            mfc="none",
+            ms=8,
+            capsize=3,
+            color="C3",
+            label="Markov chain",
+        )
         ax.set_yscale("log")
         ax.set_ylabel("mean steps to fall\n" + rf"($\sigma = {sigma:g}$ rad)")
         ax.set_xlabel(r"slope $\gamma$ (rad)")
         ax.legend(fontsize=8)
+        for ax in axes[:3]:
+            ax.ticklabel_format(axis="y", useOffset=False)
         for ax, let in zip(axes, "ABCD", strict=True):
             ax.grid(alpha=0.3, which="both")
             letter(ax, let)
@@ -281,10 +324,11 @@ def _gamma_axis(gammas, sigma):
 
     caption = (
         "The robustness measures against the slope: A, the gait sensitivity norm (linearized map, and the "
-        "simulated walk as a check); B, the minimal fatal perturbation, from the worst point of the gait and "
+        "simulated walk as a check, labelled with the gait's period); B, the minimal fatal perturbation, from the worst point of the gait and "
         "the mean over its points (error bars: the bisection's bracket); C, the shares of the window's starts "
         "per outcome (error bars: half the share on its boundary); D, the mean steps to fall on rough "
-        f"terrain with slope spread sigma = {sigma:g} (Monte Carlo with standard errors, and the Markov chain)."
+        f"terrain with slope spread sigma = {sigma:g} (Monte Carlo with standard errors, and the Markov chain "
+        "with its error estimate)."
     )
     return FigureSpec("robustness_gamma", caption, robs + ters, draw)
 
