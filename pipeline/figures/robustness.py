@@ -166,8 +166,7 @@ def _map(gamma):
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec=COLOR_BOX, lw=1.0, zorder=9))
         ax2.legend(handles=[*fan, *arrow], loc="lower left", fontsize=8, framealpha=0.9)
         ax2.set_title(
-            f"magnified (blue box in A): minimal fatal perturbation {shown['mfp'].text}\n"
-            f"from the {shown['source'].text}",
+            f"minimal fatal perturbation {shown['mfp'].text}\nfrom the {shown['source'].text}",
             fontsize=9,
         )
         letter(ax2, "B")
