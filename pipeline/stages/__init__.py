@@ -13,6 +13,7 @@ from . import (
     metrics,
     param_sweep,
     preimage,
+    robustness,
     steps,
     sweep,
     terrain,
@@ -34,6 +35,7 @@ STAGES: dict[str, Stage] = {
         param_sweep,
         terrain,
         terrain_map,
+        robustness,
     )
 }
 
