@@ -44,7 +44,9 @@ def test_lane_taylor_is_taylor_coefficients_bit_for_bit(order):
         ls[_LW] = rng.uniform(-3.0, 3.0, LANES)
         lane_taylor(lw, ls, order, PAPER_MP)
         for lane in range(LANES):
-            taylor_coefficients(ls[_LX, lane], ls[_LV, lane], ls[_LY, lane], ls[_LW, lane], order, PAPER_MP, ws)
+            taylor_coefficients(
+                ls[_LX, lane], ls[_LV, lane], ls[_LY, lane], ls[_LW, lane], order, PAPER_MP, ws
+            )
             _same(lw[0, : order + 2, lane], ws[0, : order + 2])
             _same(lw[1, : order + 2, lane], ws[1, : order + 2])
 
