@@ -436,11 +436,10 @@ def test_model_argument_must_be_a_model():
     _one_line(e)
 
 
-@pytest.mark.parametrize("gamma,k,P", [(0.0, 0.0, 0.0), (0.099, 0.0, 0.5)])
+@pytest.mark.parametrize("gamma,k,P", [(0.0, 0.0, 0.0), (0.0, 2.0, 0.0)])
 def test_feedback_without_a_gait_is_a_one_line_value_error(gamma, k, P):
-    """No period-1 gait to hold: level ground without push-off (the passive walker cannot walk
-    there), and the largest push-off on the steepest slope without a spring (checked: find_gait finds
-    none)."""
+    """No period-1 gait to hold: level ground without push-off (no energy enters: every walk
+    slows down and falls), with or without a hip spring."""
     assert find_gait(gamma, controlled(hip_stiffness=k, push_off=P).kernel_params()) is None
     m = controlled(hip_stiffness=k, push_off=P, push_off_gain=1.0)
     with pytest.raises(ValueError) as e:
