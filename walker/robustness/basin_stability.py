@@ -52,12 +52,17 @@ def disc_samples(point, radius, n, seed, index):
     return np.asarray(point, dtype=float) + np.stack([r * np.cos(a), r * np.sin(a)], axis=-1)
 
 
-def basin_stability_mc(inside, point, radii, n_samples, seed=0):
-    """Monte Carlo local basin stability of a basin given by ``inside(points) -> bool`` (``(m, 2)``
-    arrays): a :class:`BasinStability`."""
+def _radii(radii):
     radii = _checks.real_array("radii", radii, "positive radii").ravel()
     if radii.size == 0 or not np.all(radii > 0) or not np.all(np.isfinite(radii)):
         raise ValueError("radii must be positive finite numbers")
+    return radii
+
+
+def basin_stability_mc(inside, point, radii, n_samples, seed=0):
+    """Monte Carlo local basin stability of a basin given by ``inside(points) -> bool`` (``(m, 2)``
+    arrays): a :class:`BasinStability`."""
+    radii = _radii(radii)
     n_samples = _checks.integer("n_samples", n_samples, 1)
     point = _checks.point("point", point)
     p = np.empty(radii.size)
@@ -102,7 +107,7 @@ def grid_basin_stability(in_basin, theta1, dtheta1, point, radii):
     if th.shape != inb.shape or dth.shape != inb.shape:
         raise ValueError("theta1 and dtheta1 must have the shape of in_basin")
     point = _checks.point("point", point)
-    radii = _checks.real_array("radii", radii, "positive radii").ravel()
+    radii = _radii(radii)
     edge = np.zeros_like(inb)
     if inb.ndim == 2:
         for ax in (0, 1):
