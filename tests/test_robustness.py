@@ -191,6 +191,18 @@ def test_walker_mfp_does_not_depend_on_the_scan_step():
     assert a.direction @ b.direction > 0.9
 
 
+@pytest.mark.slow
+def test_walker_mfp_fine_resolution_scan_step():
+    """At resolution 1e-5 the fatal set near the minimum is layered (along 45 deg: fatal from 0.00202
+    to 0.00204, safe to 0.00205, fatal again...): a scan step of 2e-4 steps over the first layer
+    (measured 0.0020375 at 38 deg), the default 8 * resolution and its half agree (0.0020125, 45 deg)."""
+    res = 1e-5
+    a = minimal_fatal_perturbation(0.011, resolution=res)
+    b = minimal_fatal_perturbation(0.011, resolution=res, scan_step=4 * res)
+    assert abs(a.radius - b.radius) <= res
+    assert 0.00201 <= a.radius <= 0.00203
+
+
 # ---------------------------------------------------------------------------------------------------
 # The gait sensitivity norm of a linear map, in closed form.
 
