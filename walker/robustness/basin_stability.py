@@ -5,8 +5,8 @@ returns to the gait -- here: the walker started there keeps walking ``n_max`` st
 binomial probability with its standard error ``sqrt(p (1 - p) / N)``.
 
 Two estimates: Monte Carlo (:func:`local_basin_stability`; uniform points in the disc, drawn by the
-counter-based Philox generator keyed by ``seed`` with the radius's index as its counter, so each
-radius's sample is reproducible alone) and from a stored grid of B (:func:`grid_basin_stability`:
+counter-based Philox generator keyed by ``seed`` with the radius's float64 bits as its counter, so a
+radius's sample is the same whichever other radii are asked with it) and from a stored grid of B (:func:`grid_basin_stability`:
 the share of the grid's points inside the disc that lie in B; its error half the share of those on
 B's boundary, the grid's resolution).
 """
@@ -67,7 +67,9 @@ def basin_stability_mc(inside, point, radii, n_samples, seed=0):
     point = _checks.point("point", point)
     p = np.empty(radii.size)
     for k, r in enumerate(radii):
-        p[k] = float(np.mean(np.asarray(inside(disc_samples(point, r, n_samples, seed, k)), dtype=bool)))
+        # the counter is the radius's own bits: a radius's sample does not depend on the others asked
+        index = int(np.float64(r).view(np.uint64))
+        p[k] = float(np.mean(np.asarray(inside(disc_samples(point, r, n_samples, seed, index)), dtype=bool)))
     err = np.sqrt(p * (1.0 - p) / n_samples)
     return BasinStability(radii, p, err, np.full(radii.size, n_samples), point, "monte carlo")
 
