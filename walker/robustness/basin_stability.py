@@ -7,8 +7,8 @@ binomial probability with its standard error ``sqrt(p (1 - p) / N)``.
 Two estimates: Monte Carlo (:func:`local_basin_stability`; uniform points in the disc, drawn by the
 counter-based Philox generator keyed by ``seed`` with the radius's float64 bits as its counter, so a
 radius's sample is the same whichever other radii are asked with it) and from a stored grid of B
-(:func:`grid_basin_stability`: the share of the grid's points inside the disc that lie in B; its error half the share of those on
-B's boundary, the grid's resolution).
+(:func:`grid_basin_stability`: the share of the grid's points inside the disc that lie in B; its error
+half the share of those on B's boundary, the grid's resolution).
 """
 
 from __future__ import annotations
