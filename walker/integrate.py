@@ -211,6 +211,9 @@ def taylor_coefficients(x, v, y, w, order, mp, ws):
     X[2], Y[2] = swing_start(S[0], r0, SY[0], y, mp)
     V[1] = 2.0 * X[2]
     W[1] = 2.0 * Y[2]
+    # Y[k] and Y[k + 1] kept in registers for the spring's term: a load of Y[k] after the stores
+    # into the workspace's other rows (which LLVM cannot prove apart) would wait on them.
+    yk, yk1 = w, Y[2]
     for k in range(1, order):
         C[k] = 0.0  # its term j = k of q is added below, once C[k] is known
         # Two interleaved partial sums per series: the loop is bound by the latency of the
@@ -229,9 +232,12 @@ def taylor_coefficients(x, v, y, w, order, mp, ws):
         C[k] = -c / k
         SY[k] = sy / k
         CY[k] = -cy / k
-        X[k + 2], Y[k + 2] = swing_coefficient(k, S[k], C[k], SY[k], q, r0, SY[0], Y[k], mp)
-        V[k + 1] = (k + 2) * X[k + 2]
-        W[k + 1] = (k + 2) * Y[k + 2]
+        xn, yn = swing_coefficient(k, S[k], C[k], SY[k], q, r0, SY[0], yk, mp)
+        X[k + 2] = xn
+        Y[k + 2] = yn
+        yk, yk1 = yk1, yn
+        V[k + 1] = (k + 2) * xn
+        W[k + 1] = (k + 2) * yn
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -286,7 +292,7 @@ def integrate_step(theta1, dtheta1, gamma, mp, cfg, ws):
 STOPPED = -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def integrate_state(theta1, dtheta1, theta2, dtheta2, gamma, mp, cfg, ws, t0, t_stop):
     """The flow from the full state ``(theta1, theta1', theta2, theta2')`` at time ``t0`` (a point
     inside a step, as after a push) to the first admissible heelstrike, or to ``t_stop`` if that comes
