@@ -21,6 +21,8 @@ nav:
   - Figures and the report: figures.md
   - Rough terrain: terrain.md
   - Models: models.md
+  - Designing a controller: design.md
+  - Robustness: robustness.md
   - Benchmarks: benchmarks.md
   - Developers: developers.md
   - Mutation testing: mutations.md

@@ -40,10 +40,11 @@ def _objective_figure(rows, axes, summary):
         title += rf" at $\sigma={summary['sigma']:g}$"
     val = np.array([r["objective"] for r in rows], dtype=float)
     err = np.array([r["error"] for r in rows], dtype=float)
+    best = summary["best"]
     plane = [k for k in ("hip_stiffness", "push_off") if k in free]
-    ncol = len(free) + (1 if len(plane) == 2 else 0)
-    fig = new_figure(3.6 * max(ncol, 1), 3.4)
-    axs = np.atleast_1d(fig.subplots(1, max(ncol, 1)))
+    ncol = max(len(free) + (1 if len(plane) == 2 else 0), 1)
+    fig = new_figure(3.7 * ncol, 3.5)
+    axs = np.atleast_1d(fig.subplots(1, ncol))
     i = 0
     if len(plane) == 2:
         ax = axs[0]
@@ -51,25 +52,38 @@ def _objective_figure(rows, axes, summary):
         y = np.array([r[plane[1]] for r in rows])
         ok = np.isfinite(val)
         sc = ax.scatter(x[ok], y[ok], c=val[ok], cmap="viridis", s=40, edgecolors="k", linewidths=0.3)
-        ax.scatter(x[~ok], y[~ok], marker="x", c="0.5", s=25, label="no gait")
-        b = summary["best"]
-        ax.plot(b[plane[0]], b[plane[1]], "*", color="red", ms=14, mec="k", label="best")
-        fig.colorbar(sc, ax=ax, label=NAMES[kind])
+        if (~ok).any():
+            ax.scatter(x[~ok], y[~ok], marker="x", c="0.5", s=25, label="no gait")
+        ax.plot(best[plane[0]], best[plane[1]], "*", color="red", ms=14, mec="k", label="best")
+        fig.colorbar(sc, ax=ax, label="objective")
         ax.set_xlabel(_axis_label(plane[0]))
         ax.set_ylabel(_axis_label(plane[1]))
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="upper right", fontsize=7)
         letter(ax, "A")
         i = 1
     for k in free:
         ax = axs[i]
         x = np.array([r[k] for r in rows])
-        order = np.argsort(x, kind="stable")
-        ax.errorbar(x[order], val[order], yerr=err[order], fmt="o", ms=4, capsize=2, color="0.25")
-        ax.axhline(summary["passive"], color=COLOR_B, ls="--", lw=1, label="passive walker")
-        ax.plot(summary["best"][k], summary["value"], "*", color="red", ms=12, mec="k", label="best")
+        # the profile through the best design: the other searched parameters at their best values
+        on = np.array([all(r[o] == best[o] for o in free if o != k) for r in rows])
+        ax.plot(x[~on], val[~on], "o", ms=3, color="0.75", label="other evaluations")
+        order = np.argsort(np.where(on, x, np.inf), kind="stable")[: int(on.sum())]
+        ax.errorbar(
+            x[order],
+            val[order],
+            yerr=err[order],
+            fmt="o-",
+            ms=4,
+            capsize=2,
+            color="0.15",
+            label="through the best design",
+        )
+        if np.isfinite(summary["passive"]):
+            ax.axhline(summary["passive"], color=COLOR_B, ls="--", lw=1, label="passive walker")
+        ax.plot(best[k], summary["value"], "*", color="red", ms=12, mec="k", label="best")
         ax.set_xlabel(_axis_label(k))
         ax.set_ylabel(NAMES[kind])
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="best", fontsize=6.5)
         letter(ax, "ABCD"[i])
         i += 1
     fig.suptitle(title, fontsize=10)
