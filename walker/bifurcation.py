@@ -37,6 +37,7 @@ __all__ = [
     "Crisis",
     "LifetimeFit",
     "follow_attractor",
+    "follow_attractors",
     "escape_times",
     "survives_all",
     "bisect_crisis",
@@ -119,7 +120,20 @@ def follow_attractor(
     max_period = _check_int("max_period", max_period, 1)
     _check_settings(settings)
     start = None if start is None else _checks.point("start", start)
-    g_n = gammas.size
+    pts, times, period, lyap, mult, fell = follow_attractors(
+        [(g, model) for g in gammas], n_transient, n_samples, seed, start, max_period, settings
+    )
+    return AttractorSweep(gammas, pts, times, period, lyap, mult, fell)
+
+
+def follow_attractors(pairs, n_transient, n_samples, seed, start, max_period, settings):
+    """The attractor at each ``(gamma, model)`` of ``pairs`` (in order), each seeded with the last
+    sample of the previous one (``start``, or the default start, for the first and after a fall; a
+    fall from the previous sample retries the default start once; a ValueError -- no gait to start
+    from -- counts as a fall). Returns ``(points, step_times, period, lyapunov, multipliers, fell)``
+    with the shapes of :class:`AttractorSweep`: the one loop of :func:`follow_attractor` and
+    :func:`walker.follow_parameter`."""
+    g_n = len(pairs)
     pts = np.full((g_n, n_samples, 2), np.nan)
     times = np.full((g_n, n_samples), np.nan)
     period = np.zeros(g_n, dtype=int)
@@ -127,7 +141,7 @@ def follow_attractor(
     mult = np.full((g_n, 2), np.nan + 0j)
     fell = np.zeros(g_n, dtype=bool)
     z = start
-    for i, g in enumerate(gammas):
+    for i, (g, model) in enumerate(pairs):
         try:
             a = attractor(
                 g,
@@ -156,7 +170,7 @@ def follow_attractor(
         if a.orbit is not None:
             mult[i] = a.orbit.multipliers
         z = a.points[-1]
-    return AttractorSweep(gammas, pts, times, period, lyap, mult, fell)
+    return pts, times, period, lyap, mult, fell
 
 
 def escape_times(step, starts, n_max):

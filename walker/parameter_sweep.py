@@ -24,7 +24,7 @@ import numpy as np
 
 from . import _checks
 from .attractor import attractor
-from .bifurcation import attractor_survives, bisect_crisis
+from .bifurcation import attractor_survives, bisect_crisis, follow_attractors
 from .doubling import flip_function
 from .models import Model, check_model
 from .orbits import periodic_orbit
@@ -114,28 +114,10 @@ def follow_parameter(
     sample of the previous one (the default start after a fall). Returns ``(points, period,
     lyapunov, fell)`` with the shapes of :class:`ParameterSweep`."""
     values = _values(values)
-    models = [model_at(model, parameter, v, gamma) for v in values]  # every value checked first
-    pts = np.full((values.size, n_samples, 2), np.nan)
-    period = np.zeros(values.size, dtype=int)
-    lyap = np.full(values.size, np.nan)
-    fell = np.zeros(values.size, dtype=bool)
-    z = None
-    for i, (g, m) in enumerate(models):
-        try:
-            a = attractor(
-                g, n_transient, n_samples, 0, start=z, max_period=max_period, settings=settings, model=m
-            )
-            if a.fell and z is not None:
-                a = attractor(g, n_transient, n_samples, 0, max_period=max_period, settings=settings, model=m)
-        except ValueError:
-            fell[i], z = True, None
-            continue
-        fell[i], period[i], lyap[i] = a.fell, a.period, a.lyapunov
-        if a.fell:
-            z = None
-            continue
-        pts[i] = a.points
-        z = a.points[-1]
+    pairs = [model_at(model, parameter, v, gamma) for v in values]  # every value checked first
+    pts, _, period, lyap, _, fell = follow_attractors(
+        pairs, n_transient, n_samples, 0, None, max_period, settings
+    )
     return pts, period, lyap, fell
 
 

@@ -23,6 +23,7 @@ __all__ = [
     "stride_many",
     "heelstrike_many",
     "count_one",
+    "count_range",
     "count_serial",
     "count_parallel",
     "orbit_kernel",
@@ -91,11 +92,10 @@ def count_one(th, dth, gamma, sigma, key, index, n_max, mp, cfg, ws, cap):
 
 
 @njit(cache=True, nogil=True)
-def count_serial(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f):
-    """:func:`count_one` for every point (``idx``: the stream index of each; read only when
-    ``sigma > 0``), in the calling thread."""
-    ws = np.zeros((WS_ROWS, WS_COLS))
-    for i in range(th.size):
+def count_range(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f, first, step, ws):
+    """:func:`count_one` for the points ``first, first + step, ...`` (``idx``: the stream index of
+    each; read only when ``sigma > 0``), with the workspace ``ws``."""
+    for i in range(first, th.size, step):
         index = idx[i] if sigma != 0.0 else 0
         s, a, b, f = count_one(th[i], dth[i], gamma, sigma, key, index, n_max, mp, cfg, ws, cap)
         o_s[i] = s
@@ -104,21 +104,23 @@ def count_serial(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th
         o_f[i] = f
 
 
+@njit(cache=True, nogil=True)
+def count_serial(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f):
+    """:func:`count_one` for every point, in the calling thread."""
+    ws = np.zeros((WS_ROWS, WS_COLS))
+    count_range(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f, 0, 1, ws)
+
+
 @njit(cache=True, nogil=True, parallel=True)
 def count_parallel(th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f, nblocks):
     """:func:`count_serial` over numba threads."""
     # Points of the basin cost n_max strides and cluster in space: interleave the points over many
     # blocks so that every thread gets a fair share of them.
-    n = th.size
     for blk in prange(nblocks):
         ws = np.zeros((WS_ROWS, WS_COLS))
-        for i in range(blk, n, nblocks):
-            index = idx[i] if sigma != 0.0 else 0
-            s, a, b, f = count_one(th[i], dth[i], gamma, sigma, key, index, n_max, mp, cfg, ws, cap)
-            o_s[i] = s
-            o_th[i] = a
-            o_dth[i] = b
-            o_f[i] = f
+        count_range(
+            th, dth, idx, gamma, sigma, key, n_max, mp, cfg, cap, o_s, o_th, o_dth, o_f, blk, nblocks, ws
+        )
 
 
 @njit(cache=True, nogil=True)

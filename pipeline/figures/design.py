@@ -90,39 +90,23 @@ def _objective_figure(rows, axes, summary):
     return fig
 
 
-def _basin_panel(ax, steps, curve, gamma, title):
-    frame = frame_of(steps)
-    inb = grid_array(steps, "in_basin").astype(float)
-    inb[inb == 0] = np.nan
-    ax.imshow(
-        inb,
-        origin="lower",
-        extent=grid_extent(steps),
-        aspect="auto",
-        cmap=ListedColormap([COLOR_B]),
-        interpolation="nearest",
-    )
-    th, d = curve
-    x, y = to_frame(th, d, frame)
-    ax.plot(x, y, color=COLOR_WCS, lw=1.3)
-    set_window(ax, grid_window(steps), frame)
-    ax.set_title(title, fontsize=9)
-
-
-def _preimage_panel(ax, pre, curve, title):
-    inside = grid_array(pre, "in_preimage").astype(float)
+def _mask_panel(ax, ds, name, color, curve, curve_color, title):
+    """A store's boolean ``name`` (y, x) as one colour over its window, with an analytic curve
+    ``(theta1, theta1')`` drawn in the store's frame."""
+    frame = frame_of(ds)
+    inside = grid_array(ds, name).astype(float)
     inside[inside == 0] = np.nan
     ax.imshow(
         inside,
         origin="lower",
-        extent=grid_extent(pre),
+        extent=grid_extent(ds),
         aspect="auto",
-        cmap=ListedColormap([COLOR_PRE]),
+        cmap=ListedColormap([color]),
         interpolation="nearest",
     )
-    th, d = curve
-    ax.plot(th, d, color=COLOR_WCU, lw=1.3)
-    set_window(ax, grid_window(pre), "heelstrike")
+    x, y = curve if frame == "heelstrike" else to_frame(*curve, frame)
+    ax.plot(x, y, color=curve_color, lw=1.3)
+    set_window(ax, grid_window(ds), frame)
     ax.set_title(title, fontsize=9)
 
 
@@ -132,10 +116,12 @@ def _mechanism_figure(mech, summary):
     axs = fig.subplots(2, 2)
     labels = {"passive": "passive walker", "best": summary["best_label"]}
     for j, which in enumerate(("passive", "best")):
-        _basin_panel(axs[0, j], mech[which]["steps"], mech["curves"]["wcs"], g, f"B: {labels[which]}")
-        _preimage_panel(
-            axs[1, j], mech[which]["preimage"], mech["curves"]["wcu"], rf"$T^{{-1}}(D)$ on H: {labels[which]}"
+        st, pre = mech[which]["steps"], mech[which]["preimage"]
+        _mask_panel(
+            axs[0, j], st, "in_basin", COLOR_B, mech["curves"]["wcs"], COLOR_WCS, f"B: {labels[which]}"
         )
+        title = rf"$T^{{-1}}(D)$ on H: {labels[which]}"
+        _mask_panel(axs[1, j], pre, "in_preimage", COLOR_PRE, mech["curves"]["wcu"], COLOR_WCU, title)
     for ax, let in zip(axs.ravel(), "ABCD", strict=True):
         letter(ax, let)
     axs[0, 1].legend(

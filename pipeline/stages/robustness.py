@@ -44,15 +44,10 @@ def measure_points(att, max_points: int) -> tuple[np.ndarray | None, int, str]:
 
 
 def _boundary_share(labels, code) -> float:
-    """Half the share of the grid points of outcome ``code`` with a 4-neighbour of another outcome:
-    the grid-resolution error of that outcome's share."""
-    m = labels == code
-    edge = np.zeros_like(m)
-    edge[1:] |= m[1:] != m[:-1]
-    edge[:-1] |= m[1:] != m[:-1]
-    edge[:, 1:] |= m[:, 1:] != m[:, :-1]
-    edge[:, :-1] |= m[:, 1:] != m[:, :-1]
-    return 0.5 * float(np.count_nonzero(edge & m)) / max(int(np.count_nonzero(labels >= 0)), 1)
+    """The grid-resolution error of outcome ``code``'s share (:func:`walker.metrics.share_error`)."""
+    from walker.metrics import share_error
+
+    return share_error(labels == code, labels >= 0)
 
 
 def _outcomes(cfg, ds, settings, model):

@@ -93,18 +93,6 @@ def design_jobs(cfg: dict) -> list[tuple[str, dict]]:
     return out
 
 
-def _boundary_share(inb: np.ndarray) -> float:
-    edge = np.zeros_like(inb)
-    for ax in (0, 1):
-        d = np.diff(inb.astype(np.int8), axis=ax) != 0
-        sl_a = [slice(None)] * 2
-        sl_b = [slice(None)] * 2
-        sl_a[ax], sl_b[ax] = slice(1, None), slice(None, -1)
-        edge[tuple(sl_a)] |= d
-        edge[tuple(sl_b)] |= d
-    return float((edge & inb).mean())
-
-
 class _Objective:
     """The objective of a point of the box, each evaluation a store ensured through the runner."""
 
@@ -126,8 +114,10 @@ class _Objective:
         c = self._config(c)
         if self.kind == "basin_share":
             res = self.runner.ensure("steps", c)
+            from walker.metrics import share_error
+
             inb = np.asarray(open_dataset(res.path)["in_basin"].values, dtype=bool)
-            return float(inb.mean()), 0.5 * _boundary_share(inb), res.path
+            return float(inb.mean()), share_error(inb), res.path
         try:
             res = self.runner.ensure("terrain", c)
         except ValueError as exc:  # no attractor for this design: nothing to walk from

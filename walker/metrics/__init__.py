@@ -26,6 +26,7 @@ from .contact import (
 from .distance import NearestComplement, distance_to_complement
 from .entropy import BasinEntropy, basin_entropy, step_classes
 from .grid_metrics import GridMetrics, grid_metrics
+from .resolution import boundary_mask, share_error
 from .uncertainty import (
     LINEAR_REGION_TOL,
     UncertaintyFit,
@@ -38,6 +39,8 @@ from .uncertainty import (
 from .widths import width_profile
 
 __all__ = [
+    "boundary_mask",
+    "share_error",
     "FRAMES",
     "UncertaintyFit",
     "BasinEntropy",

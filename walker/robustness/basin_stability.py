@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _checks
+from ..metrics.resolution import share_error
 
 __all__ = [
     "BasinStability",
@@ -110,20 +111,11 @@ def grid_basin_stability(in_basin, theta1, dtheta1, point, radii):
         raise ValueError("theta1 and dtheta1 must have the shape of in_basin")
     point = _checks.point("point", point)
     radii = _radii(radii)
-    edge = np.zeros_like(inb)
-    if inb.ndim == 2:
-        for ax in (0, 1):
-            dif = np.diff(inb.astype(np.int8), axis=ax) != 0
-            a = [slice(None)] * 2
-            b = [slice(None)] * 2
-            a[ax], b[ax] = slice(1, None), slice(None, -1)
-            edge[tuple(a)] |= dif
-            edge[tuple(b)] |= dif
     d = np.hypot(th - point[0], dth - point[1])
     p, err, n = np.empty(radii.size), np.empty(radii.size), np.empty(radii.size, dtype=int)
     for k, r in enumerate(radii):
         sel = d <= r
         n[k] = int(sel.sum())
         p[k] = float(inb[sel].mean()) if n[k] else math.nan
-        err[k] = 0.5 * float((edge & sel).sum()) / n[k] if n[k] else math.nan
+        err[k] = share_error(inb, sel) if n[k] else math.nan
     return BasinStability(radii, p, err, n, point, "grid")
