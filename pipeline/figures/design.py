@@ -9,13 +9,13 @@ best design, with the analytic W^cs and W^cu curves computed by the task): figur
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from walker.frames import to_frame
 
 from .base import new_figure, save
+from .categorical import categorical_map
 from .panels import letter, set_window
 from .stores import frame_of, grid_array, grid_extent, grid_window
 from .style import COLOR_B, COLOR_WCS, LABEL_B, LABEL_WCS
@@ -94,16 +94,7 @@ def _mask_panel(ax, ds, name, color, curve, curve_color, title):
     """A store's boolean ``name`` (y, x) as one colour over its window, with an analytic curve
     ``(theta1, theta1')`` drawn in the store's frame."""
     frame = frame_of(ds)
-    inside = grid_array(ds, name).astype(float)
-    inside[inside == 0] = np.nan
-    ax.imshow(
-        inside,
-        origin="lower",
-        extent=grid_extent(ds),
-        aspect="auto",
-        cmap=ListedColormap([color]),
-        interpolation="nearest",
-    )
+    categorical_map(ax, grid_array(ds, name).astype(np.int16), ("white", color), extent=grid_extent(ds))
     x, y = curve if frame == "heelstrike" else to_frame(*curve, frame)
     ax.plot(x, y, color=curve_color, lw=1.3)
     set_window(ax, grid_window(ds), frame)

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import colormaps
-from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from walker.frames import to_frame
 
 from .base import FigureSpec, Need, Number, new_figure
+from .categorical import categorical_map
 from .panels import letter, set_window
 from .stores import grid_array, grid_extent, grid_window
 from .style import COLOR_ATTRACTOR, COLOR_B, COLOR_BOX, COLOR_WCS, LABEL_B, LABEL_WCS
@@ -38,16 +38,9 @@ def _colors(n):
 
 
 def _outcome_image(ax, ds):
-    cmap = ListedColormap(OUTCOME_COLORS)
-    norm = BoundaryNorm([-1.5, -0.5, 0.5, 1.5, 2.5], cmap.N)
-    ax.imshow(
-        grid_array(ds, "outcome"),
-        origin="lower",
-        extent=grid_extent(ds),
-        aspect="auto",
-        cmap=cmap,
-        norm=norm,
-        interpolation="nearest",
+    # codes -1..2 as class indices 0..3 of OUTCOME_COLORS
+    categorical_map(
+        ax, grid_array(ds, "outcome").astype(np.int16) + 1, OUTCOME_COLORS, extent=grid_extent(ds)
     )
     present = set(np.unique(ds["outcome"].values).tolist())
     return [
