@@ -18,14 +18,14 @@ import numpy as np
 
 from .capture import NO_CAPTURE
 from .integrate import DEFAULT_SETTINGS, FALL_NONE
+from .models.base import GAIT_BOX as _GAIT_BOX
 from .models.equations import stance_energy
 from .stride_kernels import count_serial, heelstrike_many, stride_many
 
 __all__ = ["GAIT_BOX", "find_gait", "energy_target"]
 
-# Where the multistart looks for a period-1 gait: theta1 (rad) and theta1' (rad per sqrt(l/g)) of
-# T(H), wide enough for every gait of the controlled walker in its documented ranges.
-GAIT_BOX = ((0.02, 0.6), (-1.2, -0.02))
+# The default box of the multistart: the models' own (walker.models.base.GAIT_BOX).
+GAIT_BOX = _GAIT_BOX
 _GRID = 24
 _TRANSIENT = 300
 _NEWTON_TOL = 1e-13
@@ -109,8 +109,8 @@ def find_gait(gamma, mp, cfg=None, box=GAIT_BOX):
 
 
 @functools.lru_cache(maxsize=256)
-def _energy_target(gamma, mp0, cfg):
-    z = find_gait(gamma, mp0, cfg)
+def _energy_target(gamma, mp0, cfg, box):
+    z = find_gait(gamma, mp0, cfg, box)
     if z is None:
         return None
     out = np.empty((1, 4))
@@ -125,11 +125,11 @@ def energy_target(model, gamma, settings=None):
     found: the feedback has nothing to hold."""
     cfg = (DEFAULT_SETTINGS if settings is None else settings).args()
     base = model.without_feedback()
-    e = _energy_target(float(gamma), base.kernel_params(), cfg)
+    e = _energy_target(float(gamma), base.kernel_params(), cfg, model.gait_box)
     if e is None:
         raise ValueError(
             f"{model.label()}: push_off_gain > 0 needs the period-1 gait of {base.label()} at "
-            f"gamma={gamma:g}, and there is none (no start of a 24x24 grid over theta1 in "
-            f"{list(GAIT_BOX[0])}, theta1' in {list(GAIT_BOX[1])} converges to one)"
+            f"gamma={gamma:g}, and there is none (no start of a 24x24 grid over "
+            f"{model.describe_box()} converges to one)"
         )
     return e

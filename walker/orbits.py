@@ -292,12 +292,12 @@ def _model_gait_point(gamma, tol, settings, model):
     """Newton's start for the period-1 gait of a model that is not the paper's: the gait of the model
     without its feedback (the same fixed point), by :func:`walker.feedback.find_gait`'s multistart,
     else by continuation from the paper's long gait (module docstring)."""
-    from .feedback import GAIT_BOX, find_gait
+    from .feedback import find_gait
     from .integrate import DEFAULT_SETTINGS
 
     base = model.without_feedback()
     cfg = (DEFAULT_SETTINGS if settings is None else settings).args()
-    z = find_gait(float(gamma), base.kernel_params(), cfg)
+    z = find_gait(float(gamma), base.kernel_params(), cfg, model.gait_box)
     if z is not None:
         return np.asarray(z, dtype=float)
     try:
@@ -305,8 +305,7 @@ def _model_gait_point(gamma, tol, settings, model):
     except ValueError:
         raise ValueError(
             f"no period-1 gait of {base.label()} at gamma={gamma:g}: none found by the multistart over "
-            f"theta1 in {list(GAIT_BOX[0])}, theta1' in {list(GAIT_BOX[1])}, nor by continuation from "
-            "the paper's long gait; pass a guess"
+            f"{model.describe_box()}, nor by continuation from the paper's long gait; pass a guess"
         ) from None
 
 

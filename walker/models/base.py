@@ -12,12 +12,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["Parameter", "Model", "KERNEL_PARAMS"]
+__all__ = ["Parameter", "Model", "KERNEL_PARAMS", "SECTION", "GAIT_BOX"]
 
 # The layout of the kernels' parameter tuple (walker.models.equations reads it by these positions):
 # the hip spring's stiffness, the push-off impulse, the push-off feedback gain and the feedback's
 # target energy (resolved from the slope: walker.feedback).
 KERNEL_PARAMS = ("hip_stiffness", "push_off", "push_off_gain", "energy_target")
+
+# The section T(H) of the point-mass-hip walkers: a post-impact state is fixed by the stance leg's
+# angle and rate (theta2 = 2 theta1, theta2' = (1 - cos 2 theta1) theta1'), and the box of it where
+# every gait of the controlled walker in its documented ranges lies.
+SECTION = (("theta1", "rad"), ("dtheta1", "rad / sqrt(l/g)"))
+GAIT_BOX = ((0.02, 0.6), (-1.2, -0.02))
 
 
 @dataclass(frozen=True)
@@ -64,13 +70,18 @@ class Model:
     ``name``: the model's name (``"simplest"``, ``"controlled"``); ``values``: the parameter values
     (floats, in the order of ``parameters``); ``parameters``: the model's :class:`Parameter` table;
     ``slope_open_below``: whether ``gamma = 0`` is excluded (the passive walker cannot walk on level
-    ground); slopes are in rad, below ``SLOPE_MAX = 0.1``.
+    ground); slopes are in rad, below ``SLOPE_MAX = 0.1``. ``section``: the coordinates of a point of
+    the section T(H) as ``(name, unit)`` pairs (the stride map acts on these); ``gait_box``: the box
+    of the section (one ``(lo, hi)`` per coordinate) where the model's default guesses of its
+    period-1 gait are sought (``walker.feedback.find_gait``).
     """
 
     name: str
     values: tuple[float, ...]
     parameters: tuple[Parameter, ...] = field(repr=False)
     slope_open_below: bool = field(default=True, repr=False)
+    section: tuple[tuple[str, str], ...] = field(default=SECTION, repr=False)
+    gait_box: tuple[tuple[float, float], ...] = field(default=GAIT_BOX, repr=False)
 
     def __post_init__(self):
         if len(self.values) != len(self.parameters):
@@ -136,6 +147,12 @@ class Model:
         vals = [p.get(name, 0.0) for name in KERNEL_PARAMS[:-1]]
         return (*(float(v) for v in vals), float(energy_target))
 
+    def describe_box(self) -> str:
+        """The gait box in words, by the model's section coordinates: ``theta1 in [lo, hi], ...``."""
+        return ", ".join(
+            f"{n} in [{lo:g}, {hi:g}]" for (n, _), (lo, hi) in zip(self.section, self.gait_box, strict=True)
+        )
+
     def replace(self, **values) -> Model:
         """The same model with some parameter values changed (checked, one-line ValueError)."""
         names = {p.name for p in self.parameters}
@@ -145,7 +162,7 @@ class Model:
             raise ValueError(f"model {self.name} has no parameter {extra[0]!r} (its parameters: {allowed})")
         new = self.params | values
         vals = tuple(p.check(self.name, new[p.name]) for p in self.parameters)
-        return Model(self.name, vals, self.parameters, self.slope_open_below)
+        return Model(self.name, vals, self.parameters, self.slope_open_below, self.section, self.gait_box)
 
     def without_feedback(self) -> Model:
         """The model with its feedback gain (if any) set to 0: the model whose period-1 gait the
