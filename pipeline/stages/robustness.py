@@ -50,7 +50,7 @@ def _boundary_share(labels, code) -> float:
     return share_error(labels == code, labels >= 0)
 
 
-def _outcomes(cfg, ds, settings, model):
+def _outcomes(cfg, ds, settings, model, capture=None):
     from walker import count_steps
     from walker import robustness as R
     from walker.frames import from_frame
@@ -63,7 +63,11 @@ def _outcomes(cfg, ds, settings, model):
     def compute(pts):
         th, dth = from_frame(pts[:, 0], pts[:, 1], frame)
         th, dth = np.ascontiguousarray(th, dtype=float), np.ascontiguousarray(dth, dtype=float)
-        steps, _, _, fall = count_steps(th, dth, gamma, n_max, settings=settings, model=model)
+        # the steps store's own early capture (exact for B): the refinement's points in B are
+        # decided near the attractor, not after n_max strides
+        steps, _, _, fall = count_steps(
+            th, dth, gamma, n_max, settings=settings, model=model, capture=capture
+        )
         return R.outcome_labels(steps, fall, n_max)
 
     wada = R.wada_test(labels, x=x, y=y, compute=compute, q_max=r["wada_q"], ignore=R.OUTCOME_NONE)
@@ -130,7 +134,10 @@ def build(cfg: dict, inputs: dict):
 
     r, gamma = cfg["robustness"], cfg["gamma"]
     settings, model = integrator_settings(cfg["integrator"]), model_of(cfg)
-    data, coords, attrs = _outcomes(cfg, inputs["steps"], settings, model)
+    from .steps import prepare as steps_capture
+
+    capture = steps_capture(cfg, {"attractor": inputs["attractor"]}).plan.index
+    data, coords, attrs = _outcomes(cfg, inputs["steps"], settings, model, capture)
     pts, period, source = measure_points(inputs["attractor"], r["max_points"])
     first = None if pts is None else pts[0]
     kw = {"model": model, "settings": settings}
