@@ -19,28 +19,16 @@ the ratio to the paper model per stride and per unit of walking time (goal: with
 from __future__ import annotations
 
 import argparse
-import math
 import os
-import time
 
 import numba
 import numpy as np
 from _report import markdown_table, write_section
+from _timing import interleaved
 
 import walker
 from walker.feedback import find_gait
 from walker.models import controlled
-
-
-def _interleaved(fns, repeats):
-    """Best CPU time of the calling thread for each of ``fns`` (name -> callable), in turn."""
-    best = dict.fromkeys(fns, math.inf)
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t0 = time.thread_time()
-            fn()
-            best[name] = min(best[name], time.thread_time() - t0)
-    return best
 
 
 def _walking_starts(model, gamma, n, n_max, rng):
@@ -95,7 +83,7 @@ def main(argv=None):
             fns[(name, kernel)] = lambda th=th, dth=dth, kernel=kernel, m=m: walker.count_steps_serial(
                 th, dth, g, a.n_max, kernel=kernel, model=m
             )
-    best = _interleaved(fns, a.repeats)
+    best = interleaved(fns, a.repeats)
 
     print(f"gamma = {g}, n_max = {a.n_max}, numba {numba.__version__}; count_steps_serial, 1 thread")
     rows = []

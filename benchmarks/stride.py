@@ -41,6 +41,7 @@ import time
 import numba
 import numpy as np
 from _report import markdown_table, write_section
+from _timing import interleaved
 
 import walker
 from walker import FALL_BACKWARD, FALL_INVALID, FALL_NONE
@@ -64,19 +65,6 @@ def _strides(steps, fall):
     failing stride not decided at t = 0 (backward falls are counted as decided at t = 0)."""
     decided = (fall == FALL_NONE) | (fall == FALL_BACKWARD) | (fall == FALL_INVALID)
     return int(np.sum(steps, dtype=np.int64)) + int(np.sum(~decided))
-
-
-def _interleaved(fns, repeats):
-    """Best CPU time of the calling thread for each of ``fns`` (name -> callable: single-threaded
-    work), calling them in turn ``repeats`` times. CPU time, not wall time: on a shared machine the
-    time a process waits for a core is not the kernel's."""
-    best = dict.fromkeys(fns, math.inf)
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t0 = time.thread_time()
-            fn()
-            best[name] = min(best[name], time.thread_time() - t0)
-    return best
 
 
 def _baseline_walker(ref):
@@ -151,7 +139,7 @@ def main(argv=None):
     stepped = f_all == FALL_NONE
     ti, dti = th[integ], dth[integ]
     ts, dts = th[stepped], dth[stepped]
-    best = _interleaved(
+    best = interleaved(
         {"int": lambda: walker.stride(ti, dti, GAMMA), "step": lambda: walker.stride(ts, dts, GAMMA)},
         a.repeats,
     )
@@ -220,7 +208,7 @@ def main(argv=None):
     for name, fn in kernels.items():
         fns[("basin", name)] = lambda fn=fn: fn(bth, bdth, GAMMA, a.n_max)
         fns[("window", name)] = lambda fn=fn: fn(cth, cdth, GAMMA, a.n_max)
-    best = _interleaved(fns, a.repeats)
+    best = interleaved(fns, a.repeats)
     out(
         f"\ncount_steps_serial, 1 thread, n_max = {a.n_max}, lanes: {walker.lanes.GROUPS} groups of "
         f"{walker.lanes.LANES} (targets: lanes >= 2x the single-point kernel, <= 4 us a stride):"
@@ -273,7 +261,7 @@ def main(argv=None):
     tiny = 1e-9
     bs, _, _, bf = walker.noisy_count_steps_serial(bth, bdth, GAMMA, tiny, a.n_max, seed=1)
     b_total = _strides(bs, bf)
-    best = _interleaved(
+    best = interleaved(
         {
             "det": lambda: walker.count_steps_serial(cth, cdth, GAMMA, a.n_max),
             "noisy": lambda: walker.noisy_count_steps_serial(cth, cdth, GAMMA, a.sigma, a.n_max, seed=1),

@@ -119,20 +119,22 @@ def noisy_count_steps(
     point after ``n_max`` steps), the fall's cause code (int8, 0 = still walking). Raises
     ``ValueError`` (one line) for invalid arguments.
     """
-    return _noisy(
+    sigma = _check_sigma(sigma)
+    key = _check_seed(seed)
+    return count_driver(
         theta1,
         dtheta1,
         gamma,
-        sigma,
         n_max,
-        seed,
+        t_max,
         settings,
         parallel,
-        index_offset,
-        start_index,
-        t_max,
+        NO_CAPTURE,
         kernel,
         model,
+        sigma,
+        key,
+        lambda shape: _stream_index(shape, index_offset, start_index),
     )
 
 
@@ -152,7 +154,7 @@ def noisy_count_steps_serial(
     model=None,
 ):
     """:func:`noisy_count_steps` in the calling thread (GIL released): the kernel for dask tasks."""
-    return _noisy(
+    return noisy_count_steps(
         theta1,
         dtheta1,
         gamma,
@@ -160,46 +162,12 @@ def noisy_count_steps_serial(
         n_max,
         seed,
         settings,
-        False,
-        index_offset,
-        start_index,
-        t_max,
-        kernel,
-        model,
-    )
-
-
-def _noisy(
-    theta1,
-    dtheta1,
-    gamma,
-    sigma,
-    n_max,
-    seed,
-    settings,
-    parallel,
-    index_offset,
-    start_index,
-    t_max,
-    kernel,
-    model,
-):
-    sigma = _check_sigma(sigma)
-    key = _check_seed(seed)
-    return count_driver(
-        theta1,
-        dtheta1,
-        gamma,
-        n_max,
-        t_max,
-        settings,
-        parallel,
-        NO_CAPTURE,
-        kernel,
-        model,
-        sigma,
-        key,
-        lambda shape: _stream_index(shape, index_offset, start_index),
+        parallel=False,
+        index_offset=index_offset,
+        start_index=start_index,
+        t_max=t_max,
+        kernel=kernel,
+        model=model,
     )
 
 
