@@ -18,14 +18,12 @@ import numpy as np
 
 from .capture import NO_CAPTURE
 from .integrate import DEFAULT_SETTINGS, FALL_NONE
-from .models.base import GAIT_BOX as _GAIT_BOX
+from .models.base import GAIT_BOX
 from .models.equations import stance_energy
-from .stride_kernels import count_serial, heelstrike_many, stride_many
+from .stride_kernels import count_serial, heelstrike_many, stride_points
 
 __all__ = ["GAIT_BOX", "find_gait", "energy_target"]
 
-# The default box of the multistart: the models' own (walker.models.base.GAIT_BOX).
-GAIT_BOX = _GAIT_BOX
 _GRID = 24
 _TRANSIENT = 300
 _NEWTON_TOL = 1e-13
@@ -33,10 +31,8 @@ _FD = 1e-7
 
 
 def _strides(z, gamma, mp, cfg):
-    z = np.ascontiguousarray(z, dtype=float).reshape(-1, 2)
-    o = [np.empty(len(z)), np.empty(len(z)), np.empty(len(z)), np.empty(len(z), dtype=np.int8)]
-    stride_many(np.ascontiguousarray(z[:, 0]), np.ascontiguousarray(z[:, 1]), gamma, mp, cfg, *o)
-    return np.stack([o[0], o[1]], axis=-1), o[3]
+    nz, _, fell = stride_points(z, gamma, mp, cfg)
+    return nz, fell
 
 
 def _newton(z, gamma, mp, cfg):

@@ -19,6 +19,7 @@ from .models.equations import impact
 from .philox import slope_draw
 
 __all__ = [
+    "stride_points",
     "stride_one",
     "stride_many",
     "heelstrike_many",
@@ -140,3 +141,13 @@ def orbit_kernel(th, dth, gamma, n, mp, cfg, out, out_t):
         out[k + 1, 0] = th
         out[k + 1, 1] = dth
     return n, FALL_NONE
+
+
+def stride_points(z, gamma, mp, cfg):
+    """:func:`stride_many` on points ``z`` (``(m, 2)``, or one point) at the kernel parameters ``mp``
+    held fixed (so a slope can change without the feedback's target following it): ``(next, t,
+    fall)``, the next points ``(m, 2)`` (NaN after a fall), the step times and the fall codes."""
+    z = np.ascontiguousarray(np.asarray(z, dtype=float).reshape(-1, 2))
+    o = [np.empty(len(z)), np.empty(len(z)), np.empty(len(z)), np.empty(len(z), dtype=np.int8)]
+    stride_many(np.ascontiguousarray(z[:, 0]), np.ascontiguousarray(z[:, 1]), gamma, mp, cfg, *o)
+    return np.stack([o[0], o[1]], axis=-1), o[2], o[3]

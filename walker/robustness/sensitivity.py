@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import _checks
 from ..stride import _settings, kernel_model
-from ..stride_kernels import stride_many
+from ..stride_kernels import stride_points
 
 __all__ = ["GaitSensitivity", "gait_sensitivity_norm", "linear_gsn"]
 
@@ -72,12 +72,10 @@ def linear_gsn(jacobians, s, dtau_dgamma, grad_tau, n_steps):
 
 
 def _strides(z, g, mp, cfg):
-    z = np.ascontiguousarray(np.asarray(z, dtype=float).reshape(-1, 2))
-    o = [np.empty(len(z)), np.empty(len(z)), np.empty(len(z)), np.empty(len(z), dtype=np.int8)]
-    stride_many(np.ascontiguousarray(z[:, 0]), np.ascontiguousarray(z[:, 1]), g, mp, cfg, *o)
-    if np.any(o[3] != 0):
+    nz, t, fell = stride_points(z, g, mp, cfg)
+    if np.any(fell != 0):
         raise ValueError("the walker fell within the finite-difference steps of the gait sensitivity")
-    return np.stack([o[0], o[1]], axis=-1), o[2]
+    return nz, t
 
 
 def _richardson(f, h):

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from walker.limits import CELLS_MAX, CELLS_MIN
+from walker.models import MODELS
 
 from ..checks import Choice, Integer, ListOf, Number, Pair, Window, fail
 from ..presets import known_grids
@@ -22,6 +23,10 @@ __all__ = [
     "TerrainConf",
     "RobustnessConf",
 ]
+
+
+# Every model's parameters (walker.models.MODELS): the axes a sweep may take besides gamma.
+_MODEL_PARAMETERS = tuple(dict.fromkeys(p.name for ctor in MODELS.values() for p in ctor().parameters))
 
 
 @dataclass
@@ -197,7 +202,7 @@ class SweepConf:
         default="gamma",
         metadata=meta(
             "the sweep's axis: gamma, or a parameter of the model (at the slope gamma)",
-            Choice(("gamma", "hip_stiffness", "push_off", "push_off_gain")),
+            Choice(("gamma", *_MODEL_PARAMETERS)),
         ),
     )
     values: list[float] = field(
